@@ -1,0 +1,111 @@
+//! Planar kinematics of the discretized arm: positions and velocities of
+//! points at fixed arc-length fractions, the same points at every N.
+
+use super::spec::Discretization;
+
+/// Samples the arm's centre line at fixed fractions of its length.
+///
+/// The chain is a polyline: a half segment from the base to the first hinge,
+/// full segments between hinges, a half segment to the tip. Plane coordinates
+/// are (lateral, along) with the arm at rest along +along; a positive hinge
+/// angle turns the arm from `along` toward `lateral`.
+#[derive(Debug, Clone)]
+pub struct Backbone {
+    /// Length of each straight piece of the polyline, m (joints + 1 pieces).
+    piece_length_m: Vec<f64>,
+    /// For each sample: (piece index, distance along that piece in m).
+    samples: Vec<(usize, f64)>,
+    /// Scratch: cumulative angle and angular rate per piece.
+    scratch: Vec<(f64, f64)>,
+}
+
+impl Backbone {
+    /// Prepares sampling at `fractions` (0..=1 of the arm length, ascending).
+    pub fn new(disc: &Discretization, fractions: &[f64]) -> Backbone {
+        debug_assert!(fractions.windows(2).all(|w| w[0] <= w[1]));
+        let l = disc.segment_length_m;
+        let mut piece_length_m = vec![l; disc.joints + 1];
+        piece_length_m[0] = 0.5 * l;
+        piece_length_m[disc.joints] = 0.5 * l;
+        let total: f64 = piece_length_m.iter().sum();
+        let samples = fractions
+            .iter()
+            .map(|&f| {
+                let mut s = f.clamp(0.0, 1.0) * total;
+                let mut piece = 0;
+                while piece + 1 < piece_length_m.len() && s > piece_length_m[piece] {
+                    s -= piece_length_m[piece];
+                    piece += 1;
+                }
+                (piece, s.min(piece_length_m[piece]))
+            })
+            .collect();
+        Backbone {
+            scratch: vec![(0.0, 0.0); piece_length_m.len()],
+            piece_length_m,
+            samples,
+        }
+    }
+
+    /// Number of sampled points.
+    pub fn len(&self) -> usize {
+        self.samples.len()
+    }
+
+    /// Whether no point is sampled.
+    pub fn is_empty(&self) -> bool {
+        self.samples.is_empty()
+    }
+
+    /// Evaluates sample positions (m) and velocities (m/s) in plane
+    /// coordinates from hinge angles `q` (rad) and rates `qd` (rad/s).
+    pub fn evaluate(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        pos: &mut [[f64; 2]],
+        vel: &mut [[f64; 2]],
+    ) {
+        // Cumulative angle and rate of each piece, then its start point is
+        // accumulated on the fly while walking the samples in piece order.
+        let (mut phi, mut omega) = (0.0, 0.0);
+        for (k, slot) in self.scratch.iter_mut().enumerate() {
+            if k > 0 {
+                phi += q[k - 1];
+                omega += qd[k - 1];
+            }
+            *slot = (phi, omega);
+        }
+        let mut start = [0.0f64; 2];
+        let mut start_vel = [0.0f64; 2];
+        let mut piece = 0;
+        let (mut sin, mut cos) = (0.0f64, 1.0f64);
+        for (i, &(p, offset)) in self.samples.iter().enumerate() {
+            while piece < p {
+                let (phi_k, omega_k) = self.scratch[piece];
+                let (s, c) = phi_k.sin_cos();
+                let len = self.piece_length_m[piece];
+                start[0] += len * s;
+                start[1] += len * c;
+                start_vel[0] += len * c * omega_k;
+                start_vel[1] -= len * s * omega_k;
+                piece += 1;
+            }
+            let (phi_p, omega_p) = self.scratch[p];
+            if i == 0 || self.samples[i - 1].0 != p {
+                (sin, cos) = phi_p.sin_cos();
+            }
+            pos[i] = [start[0] + offset * sin, start[1] + offset * cos];
+            vel[i] = [
+                start_vel[0] + offset * cos * omega_p,
+                start_vel[1] - offset * sin * omega_p,
+            ];
+        }
+    }
+}
+
+/// `count` fractions (i+1)/count: the last point is the tip, the first lies
+/// one spacing from the base.
+pub fn uniform_fractions(count: usize) -> Vec<f64> {
+    (1..=count).map(|i| i as f64 / count as f64).collect()
+}

@@ -1,0 +1,3 @@
+//! Every CLI command as a library function (main.rs only parses and prints).
+
+pub mod mjcf;

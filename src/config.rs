@@ -1,0 +1,314 @@
+//! Run configuration: serde structs, the embedded per-task defaults and
+//! validation with messages that name the field and its allowed range.
+//!
+//! A user file is merged over the task's embedded defaults
+//! (`configs/<task>.yaml`), so it needs only the fields it changes; unknown
+//! keys are rejected.
+
+use crate::arm::{ArmError, ArmSpec, PhysicsOptions};
+use crate::mujoco::Integrator;
+use crate::task::{SceneParams, TaskKind};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use thiserror::Error;
+
+/// Embedded default configuration of planar reaching.
+pub const PLANAR_REACH_YAML: &str = include_str!("../configs/planar_reach.yaml");
+/// Embedded default configuration of block pushing.
+pub const BLOCK_PUSH_YAML: &str = include_str!("../configs/block_push.yaml");
+
+/// A configuration that cannot be used.
+#[derive(Debug, Error)]
+pub enum ConfigError {
+    /// The file could not be read.
+    #[error("cannot read config {path}: {source}")]
+    Read {
+        /// The path given.
+        path: String,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// The YAML is malformed, has an unknown key or a value of the wrong type.
+    #[error("config {origin}: {message}")]
+    Parse {
+        /// File name or "embedded defaults".
+        origin: String,
+        /// serde_yaml's message (it names the key and the line).
+        message: String,
+    },
+    /// A value is out of its allowed range.
+    #[error("config field {field} = {value} is out of range: {allowed}")]
+    OutOfRange {
+        /// Dotted field path, e.g. `env.action_time_s`.
+        field: String,
+        /// The offending value.
+        value: String,
+        /// The allowed range.
+        allowed: String,
+    },
+    /// The config's task differs from the one asked for.
+    #[error("config is for task {found} but {wanted} was asked for")]
+    TaskMismatch {
+        /// Task in the file.
+        found: TaskKind,
+        /// Task asked for.
+        wanted: TaskKind,
+    },
+}
+
+impl From<ArmError> for ConfigError {
+    fn from(e: ArmError) -> Self {
+        match e {
+            ArmError::OutOfRange {
+                field,
+                value,
+                allowed,
+            } => ConfigError::OutOfRange {
+                field: format!("arm.{field}"),
+                value: value.to_string(),
+                allowed: allowed.into(),
+            },
+            ArmError::Segments(n) => ConfigError::OutOfRange {
+                field: "segments".into(),
+                value: n.to_string(),
+                allowed: format!("1..={}", crate::arm::MAX_SEGMENTS),
+            },
+        }
+    }
+}
+
+/// Physics stepping of every scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhysicsConfig {
+    /// Physics time step, s; must divide `env.action_time_s`.
+    pub physics_dt_s: f64,
+    /// Integrator: euler, implicit or rk4.
+    pub integrator: Integrator,
+    /// Constraint solver iterations per step.
+    pub solver_iterations: usize,
+    /// Constraint solver tolerance.
+    pub solver_tolerance: f64,
+}
+
+/// How the environment turns actions into torques and episodes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvConfig {
+    /// Time each action is held, s (SoMoGym: 0.01).
+    pub action_time_s: f64,
+    /// Action steps per episode (SoMoGym: 100).
+    pub episode_steps: usize,
+    /// Torque ramp: the applied torque moves toward the command by at most
+    /// this fraction of the max torque per second (SoMoGym: 0.4 reaching,
+    /// 0.8 pushing).
+    pub torque_rate_per_s: f64,
+    /// Zero-action settling before the first episode, s (SoMoGym: 0.5). Done
+    /// once per model; every reset restores the settled state.
+    pub settle_time_s: f64,
+    /// Gravity as a fraction of 9.81 m/s^2 (SoMoGym reaching: 0.25).
+    pub gravity_factor: f64,
+    /// Pushing only: half-width of the uniform noise added to each plane
+    /// coordinate of the block's start, m (0 = SoMoGym's fixed start).
+    pub block_start_noise_m: f64,
+}
+
+/// A whole run configuration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    /// Which task.
+    pub task: TaskKind,
+    /// The soft arm.
+    pub arm: ArmSpec,
+    /// Physics stepping.
+    pub physics: PhysicsConfig,
+    /// Environment.
+    pub env: EnvConfig,
+}
+
+fn embedded_yaml(task: TaskKind) -> &'static str {
+    match task {
+        TaskKind::PlanarReach => PLANAR_REACH_YAML,
+        TaskKind::BlockPush => BLOCK_PUSH_YAML,
+    }
+}
+
+/// Recursively overlays `over` onto `base` (mappings merge, others replace).
+fn merge(base: &mut serde_yaml::Value, over: serde_yaml::Value) {
+    match (base, over) {
+        (serde_yaml::Value::Mapping(b), serde_yaml::Value::Mapping(o)) => {
+            for (k, v) in o {
+                match b.get_mut(&k) {
+                    Some(slot) => merge(slot, v),
+                    None => {
+                        b.insert(k, v);
+                    }
+                }
+            }
+        }
+        (slot, v) => *slot = v,
+    }
+}
+
+fn parse_value(text: &str, origin: &str) -> Result<serde_yaml::Value, ConfigError> {
+    serde_yaml::from_str(text).map_err(|e| ConfigError::Parse {
+        origin: origin.into(),
+        message: e.to_string(),
+    })
+}
+
+fn out_of_range(field: &str, value: impl ToString, allowed: impl ToString) -> ConfigError {
+    ConfigError::OutOfRange {
+        field: field.into(),
+        value: value.to_string(),
+        allowed: allowed.to_string(),
+    }
+}
+
+impl Config {
+    /// The task's embedded defaults.
+    pub fn default_for(task: TaskKind) -> Config {
+        Config::from_yaml_over_defaults(task, "{}", "embedded defaults")
+            .expect("embedded default configs are valid (checked by tests)")
+    }
+
+    /// Parses `text` over the defaults of `task` and validates the result.
+    pub fn from_yaml_over_defaults(
+        task: TaskKind,
+        text: &str,
+        origin: &str,
+    ) -> Result<Config, ConfigError> {
+        let mut value = parse_value(embedded_yaml(task), "embedded defaults")?;
+        let over = parse_value(text, origin)?;
+        if let Some(found) = over.get("task") {
+            let found: TaskKind =
+                serde_yaml::from_value(found.clone()).map_err(|e| ConfigError::Parse {
+                    origin: origin.into(),
+                    message: format!("task: {e}"),
+                })?;
+            if found != task {
+                return Err(ConfigError::TaskMismatch {
+                    found,
+                    wanted: task,
+                });
+            }
+        }
+        if !over.is_null() {
+            merge(&mut value, over);
+        }
+        let config: Config = serde_yaml::from_value(value).map_err(|e| ConfigError::Parse {
+            origin: origin.into(),
+            message: e.to_string(),
+        })?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Loads a config file for `task` (or the task the file names when
+    /// `task` is None).
+    pub fn load(path: &Path, task: Option<TaskKind>) -> Result<Config, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+            path: path.display().to_string(),
+            source,
+        })?;
+        let origin = path.display().to_string();
+        let task = match task {
+            Some(t) => t,
+            None => {
+                let v = parse_value(&text, &origin)?;
+                match v.get("task") {
+                    Some(t) => {
+                        serde_yaml::from_value(t.clone()).map_err(|e| ConfigError::Parse {
+                            origin: origin.clone(),
+                            message: format!("task: {e}"),
+                        })?
+                    }
+                    None => {
+                        return Err(ConfigError::Parse {
+                            origin,
+                            message: "no `task` given (planar_reach or block_push)".into(),
+                        })
+                    }
+                }
+            }
+        };
+        Config::from_yaml_over_defaults(task, &text, &origin)
+    }
+
+    /// The resolved config as YAML (what a run folder records).
+    pub fn to_yaml(&self) -> String {
+        serde_yaml::to_string(self).expect("config serializes")
+    }
+
+    /// Checks every range; the error names the field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.arm.validate()?;
+        let p = &self.physics;
+        let e = &self.env;
+        if !(e.action_time_s > 0.0 && e.action_time_s <= 1.0) {
+            return Err(out_of_range("env.action_time_s", e.action_time_s, "0 < x <= 1"));
+        }
+        if !(p.physics_dt_s > 0.0 && p.physics_dt_s <= e.action_time_s) {
+            return Err(out_of_range(
+                "physics.physics_dt_s",
+                p.physics_dt_s,
+                format!("0 < x <= env.action_time_s ({})", e.action_time_s),
+            ));
+        }
+        let ratio = e.action_time_s / p.physics_dt_s;
+        if (ratio - ratio.round()).abs() > 1e-6 * ratio {
+            return Err(out_of_range(
+                "physics.physics_dt_s",
+                p.physics_dt_s,
+                format!("a divisor of env.action_time_s ({})", e.action_time_s),
+            ));
+        }
+        if !(1..=10_000).contains(&p.solver_iterations) {
+            return Err(out_of_range("physics.solver_iterations", p.solver_iterations, "1..=10000"));
+        }
+        if !(p.solver_tolerance >= 0.0 && p.solver_tolerance < 1.0) {
+            return Err(out_of_range("physics.solver_tolerance", p.solver_tolerance, "0 <= x < 1"));
+        }
+        if !(1..=100_000).contains(&e.episode_steps) {
+            return Err(out_of_range("env.episode_steps", e.episode_steps, "1..=100000"));
+        }
+        if !(e.torque_rate_per_s > 0.0 && e.torque_rate_per_s.is_finite()) {
+            return Err(out_of_range("env.torque_rate_per_s", e.torque_rate_per_s, "x > 0"));
+        }
+        if !(e.settle_time_s >= 0.0 && e.settle_time_s <= 100.0) {
+            return Err(out_of_range("env.settle_time_s", e.settle_time_s, "0 <= x <= 100"));
+        }
+        if !(e.gravity_factor >= 0.0 && e.gravity_factor <= 10.0) {
+            return Err(out_of_range("env.gravity_factor", e.gravity_factor, "0 <= x <= 10"));
+        }
+        if !(e.block_start_noise_m >= 0.0 && e.block_start_noise_m <= 0.02) {
+            return Err(out_of_range(
+                "env.block_start_noise_m",
+                e.block_start_noise_m,
+                "0 <= x <= 0.02",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Physics steps per action.
+    pub fn substeps(&self) -> usize {
+        (self.env.action_time_s / self.physics.physics_dt_s).round() as usize
+    }
+
+    /// What the scene writer needs.
+    pub fn scene_params(&self) -> SceneParams {
+        SceneParams {
+            arm: self.arm.clone(),
+            physics: PhysicsOptions {
+                timestep_s: self.physics.physics_dt_s,
+                integrator: self.physics.integrator,
+                disable_contacts: false,
+                solver_iterations: self.physics.solver_iterations,
+                solver_tolerance: self.physics.solver_tolerance,
+            },
+            gravity_factor: self.env.gravity_factor,
+        }
+    }
+}

@@ -1,0 +1,14 @@
+//! complexity-curriculum: PPO for soft robotic arms with a curriculum over
+//! simulation fidelity (segments per actuator), on MuJoCo 2.2.
+#![deny(unsafe_code)]
+
+pub mod arm;
+pub mod commands;
+pub mod config;
+pub mod error;
+pub mod fsutil;
+#[allow(unsafe_code)]
+pub mod mujoco;
+pub mod task;
+
+pub use error::{Error, Result};

@@ -1,0 +1,77 @@
+//! Command-line entry point: parses arguments, calls the library, prints,
+//! and maps errors to exit codes (2 bad input, 130 interrupted, 1 other).
+
+use clap::{Parser, Subcommand};
+use complexity_curriculum::arm::MAX_SEGMENTS;
+use complexity_curriculum::commands::mjcf::{write_mjcf, COMMITTED_SEGMENTS};
+use complexity_curriculum::config::Config;
+use complexity_curriculum::task::TaskKind;
+use complexity_curriculum::Result;
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(name = "complexity-curriculum", version, about = "PPO for soft robotic arms with a curriculum over simulation fidelity")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+fn segments_arg() -> clap::builder::RangedU64ValueParser<usize> {
+    clap::builder::RangedU64ValueParser::<usize>::new().range(1..=MAX_SEGMENTS as u64)
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Write the MJCF scene of a task at N segments per actuator.
+    Mjcf {
+        /// Task (both when omitted).
+        #[arg(long, value_enum)]
+        task: Option<TaskKind>,
+        /// Segments per actuator (the committed set 1,2,4,5,8,10,15,20 when omitted).
+        #[arg(long, value_parser = segments_arg())]
+        segments: Option<usize>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Config file whose arm and physics to use (task defaults otherwise).
+        #[arg(long)]
+        config: Option<PathBuf>,
+    },
+}
+
+fn load_config(task: TaskKind, path: Option<&PathBuf>) -> Result<Config> {
+    Ok(match path {
+        Some(p) => Config::load(p, Some(task))?,
+        None => Config::default_for(task),
+    })
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Mjcf {
+            task,
+            segments,
+            out,
+            config,
+        } => {
+            let tasks = task.map_or(TaskKind::ALL.to_vec(), |t| vec![t]);
+            let counts = segments.map_or(COMMITTED_SEGMENTS.to_vec(), |n| vec![n]);
+            for task in tasks {
+                let config = load_config(task, config.as_ref())?;
+                for &n in &counts {
+                    let path = write_mjcf(&config, n, &out)?;
+                    println!("wrote {}", path.display());
+                }
+            }
+            Ok(())
+        }
+    }
+}
+
+fn main() {
+    let cli = Cli::parse();
+    if let Err(e) = run(cli) {
+        eprintln!("error: {e}");
+        std::process::exit(e.exit_code());
+    }
+}

@@ -1,0 +1,78 @@
+//! Safe owning wrappers over MuJoCo 2.2 (Debian's `libmujoco-dev`).
+//!
+//! This module is the only place with `unsafe` in the crate. Every MuJoCo call
+//! that can raise `mju_error` goes through the C shim (`shim.c`), which runs it
+//! under `setjmp` with a handler that jumps back, so errors come back as
+//! [`MjError`] instead of blocking on stdin (2.2's default) or returning into
+//! corrupted state. Warnings are captured by a handler too, so no
+//! `MUJOCO_LOG.TXT` is ever written.
+
+mod data;
+mod error;
+mod ffi;
+mod model;
+
+pub use data::{Data, Warnings};
+pub use error::MjError;
+pub use model::{ActuatorId, BodyId, JointId, Model, SiteId, TendonId};
+
+use std::sync::Once;
+
+static INIT: Once = Once::new();
+
+/// Installs the error and warning handlers (once per process).
+pub(crate) fn init() {
+    INIT.call_once(|| {
+        // SAFETY: sets two global function pointers to C functions of the shim
+        // that never unwind; done once, before any other MuJoCo call of ours.
+        unsafe { ffi::ccmj_init() }
+    });
+}
+
+/// The version of the linked MuJoCo library, e.g. 222 for 2.2.2.
+pub fn library_version() -> i32 {
+    init();
+    // SAFETY: a pure query without arguments.
+    unsafe { ffi::mj_version() }
+}
+
+/// The version of the headers the bindings were generated from.
+pub const HEADER_VERSION: u32 = ffi::mjVERSION_HEADER;
+
+/// Physics integrators MuJoCo 2.2 offers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Integrator {
+    /// Semi-implicit Euler; joint damping is integrated implicitly.
+    Euler,
+    /// Fourth-order Runge-Kutta.
+    Rk4,
+    /// Implicit in velocity (damping and actuation derivatives).
+    Implicit,
+}
+
+impl Integrator {
+    /// The MJCF attribute value.
+    pub fn mjcf_name(self) -> &'static str {
+        match self {
+            Integrator::Euler => "Euler",
+            Integrator::Rk4 => "RK4",
+            Integrator::Implicit => "implicit",
+        }
+    }
+
+    /// All integrators, in the order they are tried when tuning.
+    pub const ALL: [Integrator; 3] = [Integrator::Euler, Integrator::Implicit, Integrator::Rk4];
+}
+
+fn last_error_message() -> String {
+    // SAFETY: the shim returns a pointer to a NUL-terminated thread-local buffer.
+    let ptr = unsafe { ffi::ccmj_last_error() };
+    if ptr.is_null() {
+        return String::new();
+    }
+    // SAFETY: non-null, NUL-terminated, lives as long as the thread.
+    unsafe { std::ffi::CStr::from_ptr(ptr) }
+        .to_string_lossy()
+        .into_owned()
+}

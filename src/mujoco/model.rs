@@ -1,0 +1,265 @@
+//! A compiled MuJoCo model, immutable once built.
+
+use super::error::MjError;
+use super::ffi;
+use std::ffi::CString;
+use std::ptr::NonNull;
+
+macro_rules! typed_id {
+    ($(#[$doc:meta])* $name:ident) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        pub struct $name(pub(crate) usize);
+
+        impl $name {
+            /// The index into MuJoCo's arrays for this kind of object.
+            pub fn index(self) -> usize {
+                self.0
+            }
+        }
+    };
+}
+
+typed_id!(
+    /// Index of a body.
+    BodyId
+);
+typed_id!(
+    /// Index of a site.
+    SiteId
+);
+typed_id!(
+    /// Index of a joint.
+    JointId
+);
+typed_id!(
+    /// Index of an actuator.
+    ActuatorId
+);
+typed_id!(
+    /// Index of a tendon.
+    TendonId
+);
+
+/// A compiled model. Built from MJCF *text* through an in-memory VFS, so no
+/// temporary file is written.
+///
+/// `Send + Sync`: after compilation nothing mutates the `mjModel`; MuJoCo's
+/// stepping functions take it as `const`, so one model can be shared by the
+/// `Data` of many threads (wrap it in an `Arc`).
+pub struct Model {
+    ptr: NonNull<ffi::mjModel>,
+}
+
+// SAFETY: see the type's documentation: the model is never mutated after
+// construction and MuJoCo only reads it during simulation.
+unsafe impl Send for Model {}
+// SAFETY: as above; shared references only read.
+unsafe impl Sync for Model {}
+
+impl Drop for Model {
+    fn drop(&mut self) {
+        // SAFETY: we own the pointer, created by mj_loadXML, freed exactly once.
+        unsafe { ffi::mj_deleteModel(self.ptr.as_ptr()) }
+    }
+}
+
+impl std::fmt::Debug for Model {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Model")
+            .field("nq", &self.nq())
+            .field("nv", &self.nv())
+            .field("nu", &self.nu())
+            .field("nbody", &self.nbody())
+            .finish()
+    }
+}
+
+/// Builds a slice over a MuJoCo array field; empty when the count is zero.
+pub(super) fn raw_slice<'a, T>(ptr: *const T, len: usize) -> &'a [T] {
+    if ptr.is_null() || len == 0 {
+        &[]
+    } else {
+        // SAFETY: MuJoCo allocates each array with exactly `len` entries,
+        // living as long as the model or data that owns it.
+        unsafe { std::slice::from_raw_parts(ptr, len) }
+    }
+}
+
+impl Model {
+    /// Compiles MJCF text. Errors carry MuJoCo's parser/compiler message.
+    pub fn from_xml(xml: &str) -> Result<Model, MjError> {
+        super::init();
+        let len = i32::try_from(xml.len())
+            .map_err(|_| MjError::Invalid("MJCF text larger than 2 GiB".into()))?;
+        let mut err = vec![0 as std::os::raw::c_char; 1024];
+        // SAFETY: xml is valid for `len` bytes (the shim copies exactly that
+        // many and does not need a terminator); err has the length we pass.
+        let ptr = unsafe {
+            ffi::ccmj_load_xml(
+                xml.as_ptr() as *const std::os::raw::c_char,
+                len,
+                err.as_mut_ptr(),
+                err.len() as i32,
+            )
+        };
+        match NonNull::new(ptr) {
+            Some(ptr) => Ok(Model { ptr }),
+            None => {
+                // SAFETY: the shim always NUL-terminates err.
+                let msg = unsafe { std::ffi::CStr::from_ptr(err.as_ptr()) }
+                    .to_string_lossy()
+                    .trim()
+                    .to_string();
+                Err(MjError::Compile(msg))
+            }
+        }
+    }
+
+    pub(crate) fn raw(&self) -> &ffi::mjModel {
+        // SAFETY: the pointer is valid for the lifetime of self.
+        unsafe { self.ptr.as_ref() }
+    }
+
+    pub(crate) fn as_ptr(&self) -> *const ffi::mjModel {
+        self.ptr.as_ptr()
+    }
+
+    /// Number of generalized coordinates.
+    pub fn nq(&self) -> usize {
+        self.raw().nq as usize
+    }
+    /// Number of degrees of freedom.
+    pub fn nv(&self) -> usize {
+        self.raw().nv as usize
+    }
+    /// Number of actuators (controls).
+    pub fn nu(&self) -> usize {
+        self.raw().nu as usize
+    }
+    /// Number of bodies, the world included.
+    pub fn nbody(&self) -> usize {
+        self.raw().nbody as usize
+    }
+    /// Number of joints.
+    pub fn njnt(&self) -> usize {
+        self.raw().njnt as usize
+    }
+    /// Number of sites.
+    pub fn nsite(&self) -> usize {
+        self.raw().nsite as usize
+    }
+    /// Number of tendons.
+    pub fn ntendon(&self) -> usize {
+        self.raw().ntendon as usize
+    }
+    /// Number of mocap bodies.
+    pub fn nmocap(&self) -> usize {
+        self.raw().nmocap as usize
+    }
+    /// Number of actuator activations.
+    pub fn na(&self) -> usize {
+        self.raw().na as usize
+    }
+    /// Physics time step in seconds.
+    pub fn timestep_s(&self) -> f64 {
+        self.raw().opt.timestep
+    }
+    /// Gravity vector in m/s^2.
+    pub fn gravity_m_s2(&self) -> [f64; 3] {
+        self.raw().opt.gravity
+    }
+    /// The integrator the model steps with.
+    pub fn integrator(&self) -> super::Integrator {
+        match self.raw().opt.integrator {
+            x if x == ffi::mjtIntegrator::mjINT_RK4 as i32 => super::Integrator::Rk4,
+            x if x == ffi::mjtIntegrator::mjINT_IMPLICIT as i32 => super::Integrator::Implicit,
+            _ => super::Integrator::Euler,
+        }
+    }
+
+    /// Joint types (`mjtJoint` values), one per joint.
+    pub fn jnt_type(&self) -> &[i32] {
+        raw_slice(self.raw().jnt_type, self.njnt())
+    }
+    /// Whether a joint is a hinge.
+    pub fn is_hinge(&self, joint: JointId) -> bool {
+        self.jnt_type()[joint.0] == ffi::mjtJoint::mjJNT_HINGE as i32
+    }
+    /// First qpos index of a joint.
+    pub fn jnt_qposadr(&self, joint: JointId) -> usize {
+        raw_slice(self.raw().jnt_qposadr, self.njnt())[joint.0] as usize
+    }
+    /// First dof index of a joint.
+    pub fn jnt_dofadr(&self, joint: JointId) -> usize {
+        raw_slice(self.raw().jnt_dofadr, self.njnt())[joint.0] as usize
+    }
+    /// Joint spring stiffness (N m / rad for hinges).
+    pub fn jnt_stiffness(&self, joint: JointId) -> f64 {
+        raw_slice(self.raw().jnt_stiffness, self.njnt())[joint.0]
+    }
+    /// Damping of a dof (N m s / rad for hinges).
+    pub fn dof_damping(&self, dof: usize) -> f64 {
+        raw_slice(self.raw().dof_damping, self.nv())[dof]
+    }
+    /// Body masses in kg.
+    pub fn body_mass(&self) -> &[f64] {
+        raw_slice(self.raw().body_mass, self.nbody())
+    }
+    /// Control range of an actuator, if limited.
+    pub fn actuator_ctrlrange(&self, act: ActuatorId) -> Option<(f64, f64)> {
+        let limited = raw_slice(self.raw().actuator_ctrllimited, self.nu())[act.0] != 0;
+        let range = raw_slice(self.raw().actuator_ctrlrange, 2 * self.nu());
+        limited.then(|| (range[2 * act.0], range[2 * act.0 + 1]))
+    }
+    /// Index of a mocap body among mocap bodies, if it is one.
+    pub fn body_mocapid(&self, body: BodyId) -> Option<usize> {
+        let id = raw_slice(self.raw().body_mocapid, self.nbody())[body.0];
+        (id >= 0).then_some(id as usize)
+    }
+
+    fn name2id(&self, obj: ffi::mjtObj, kind: &'static str, name: &str) -> Result<usize, MjError> {
+        let not_found = || MjError::NotFound {
+            kind,
+            name: name.to_string(),
+        };
+        let cname = CString::new(name).map_err(|_| not_found())?;
+        // SAFETY: valid model pointer and NUL-terminated name; a pure lookup.
+        let id = unsafe { ffi::mj_name2id(self.as_ptr(), obj as i32, cname.as_ptr()) };
+        if id < 0 {
+            Err(not_found())
+        } else {
+            Ok(id as usize)
+        }
+    }
+
+    /// Looks up a body by name.
+    pub fn body(&self, name: &str) -> Result<BodyId, MjError> {
+        self.name2id(ffi::mjtObj::mjOBJ_BODY, "body", name).map(BodyId)
+    }
+    /// Looks up a site by name.
+    pub fn site(&self, name: &str) -> Result<SiteId, MjError> {
+        self.name2id(ffi::mjtObj::mjOBJ_SITE, "site", name).map(SiteId)
+    }
+    /// Looks up a joint by name.
+    pub fn joint(&self, name: &str) -> Result<JointId, MjError> {
+        self.name2id(ffi::mjtObj::mjOBJ_JOINT, "joint", name).map(JointId)
+    }
+    /// Looks up an actuator by name.
+    pub fn actuator(&self, name: &str) -> Result<ActuatorId, MjError> {
+        self.name2id(ffi::mjtObj::mjOBJ_ACTUATOR, "actuator", name)
+            .map(ActuatorId)
+    }
+    /// Looks up a tendon by name.
+    pub fn tendon(&self, name: &str) -> Result<TendonId, MjError> {
+        self.name2id(ffi::mjtObj::mjOBJ_TENDON, "tendon", name)
+            .map(TendonId)
+    }
+    /// All hinge joints, in model order.
+    pub fn hinge_joints(&self) -> Vec<JointId> {
+        (0..self.njnt())
+            .map(JointId)
+            .filter(|&j| self.is_hinge(j))
+            .collect()
+    }
+}
