@@ -247,7 +247,11 @@ impl Config {
         let p = &self.physics;
         let e = &self.env;
         if !(e.action_time_s > 0.0 && e.action_time_s <= 1.0) {
-            return Err(out_of_range("env.action_time_s", e.action_time_s, "0 < x <= 1"));
+            return Err(out_of_range(
+                "env.action_time_s",
+                e.action_time_s,
+                "0 < x <= 1",
+            ));
         }
         if !(p.physics_dt_s > 0.0 && p.physics_dt_s <= e.action_time_s) {
             return Err(out_of_range(
@@ -265,22 +269,46 @@ impl Config {
             ));
         }
         if !(1..=10_000).contains(&p.solver_iterations) {
-            return Err(out_of_range("physics.solver_iterations", p.solver_iterations, "1..=10000"));
+            return Err(out_of_range(
+                "physics.solver_iterations",
+                p.solver_iterations,
+                "1..=10000",
+            ));
         }
         if !(p.solver_tolerance >= 0.0 && p.solver_tolerance < 1.0) {
-            return Err(out_of_range("physics.solver_tolerance", p.solver_tolerance, "0 <= x < 1"));
+            return Err(out_of_range(
+                "physics.solver_tolerance",
+                p.solver_tolerance,
+                "0 <= x < 1",
+            ));
         }
         if !(1..=100_000).contains(&e.episode_steps) {
-            return Err(out_of_range("env.episode_steps", e.episode_steps, "1..=100000"));
+            return Err(out_of_range(
+                "env.episode_steps",
+                e.episode_steps,
+                "1..=100000",
+            ));
         }
         if !(e.torque_rate_per_s > 0.0 && e.torque_rate_per_s.is_finite()) {
-            return Err(out_of_range("env.torque_rate_per_s", e.torque_rate_per_s, "x > 0"));
+            return Err(out_of_range(
+                "env.torque_rate_per_s",
+                e.torque_rate_per_s,
+                "x > 0",
+            ));
         }
         if !(e.settle_time_s >= 0.0 && e.settle_time_s <= 100.0) {
-            return Err(out_of_range("env.settle_time_s", e.settle_time_s, "0 <= x <= 100"));
+            return Err(out_of_range(
+                "env.settle_time_s",
+                e.settle_time_s,
+                "0 <= x <= 100",
+            ));
         }
         if !(e.gravity_factor >= 0.0 && e.gravity_factor <= 10.0) {
-            return Err(out_of_range("env.gravity_factor", e.gravity_factor, "0 <= x <= 10"));
+            return Err(out_of_range(
+                "env.gravity_factor",
+                e.gravity_factor,
+                "0 <= x <= 10",
+            ));
         }
         if !(e.block_start_noise_m >= 0.0 && e.block_start_noise_m <= 0.02) {
             return Err(out_of_range(
@@ -310,5 +338,48 @@ impl Config {
             },
             gravity_factor: self.env.gravity_factor,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn embedded_defaults_are_valid_and_match_the_arm_defaults() {
+        for task in TaskKind::ALL {
+            let c = Config::default_for(task);
+            assert_eq!(c.task, task);
+            assert_eq!(c.arm, ArmSpec::default());
+            // The resolved YAML reads back to the same config.
+            let back = Config::from_yaml_over_defaults(task, &c.to_yaml(), "round trip").unwrap();
+            assert_eq!(back, c);
+        }
+    }
+
+    #[test]
+    fn partial_files_override_only_their_fields() {
+        let c = Config::from_yaml_over_defaults(
+            TaskKind::BlockPush,
+            "env:\n  torque_rate_per_s: 2.0\n",
+            "t",
+        )
+        .unwrap();
+        assert_eq!(c.env.torque_rate_per_s, 2.0);
+        assert_eq!(c.env.action_time_s, 0.01);
+    }
+
+    #[test]
+    fn out_of_range_and_unknown_fields_name_the_field() {
+        let e =
+            Config::from_yaml_over_defaults(TaskKind::PlanarReach, "arm:\n  mass_kg: -1\n", "t")
+                .unwrap_err();
+        assert!(e.to_string().contains("arm.mass_kg"), "{e}");
+        let e =
+            Config::from_yaml_over_defaults(TaskKind::PlanarReach, "bogus: 1\n", "t").unwrap_err();
+        assert!(e.to_string().contains("bogus"), "{e}");
+        let e = Config::from_yaml_over_defaults(TaskKind::PlanarReach, "task: block_push\n", "t")
+            .unwrap_err();
+        assert!(matches!(e, ConfigError::TaskMismatch { .. }));
     }
 }

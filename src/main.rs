@@ -10,7 +10,11 @@ use complexity_curriculum::Result;
 use std::path::PathBuf;
 
 #[derive(Parser)]
-#[command(name = "complexity-curriculum", version, about = "PPO for soft robotic arms with a curriculum over simulation fidelity")]
+#[command(
+    name = "complexity-curriculum",
+    version,
+    about = "PPO for soft robotic arms with a curriculum over simulation fidelity"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

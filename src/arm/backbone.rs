@@ -59,13 +59,7 @@ impl Backbone {
 
     /// Evaluates sample positions (m) and velocities (m/s) in plane
     /// coordinates from hinge angles `q` (rad) and rates `qd` (rad/s).
-    pub fn evaluate(
-        &mut self,
-        q: &[f64],
-        qd: &[f64],
-        pos: &mut [[f64; 2]],
-        vel: &mut [[f64; 2]],
-    ) {
+    pub fn evaluate(&mut self, q: &[f64], qd: &[f64], pos: &mut [[f64; 2]], vel: &mut [[f64; 2]]) {
         // Cumulative angle and rate of each piece, then its start point is
         // accumulated on the fly while walking the samples in piece order.
         let (mut phi, mut omega) = (0.0, 0.0);

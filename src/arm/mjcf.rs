@@ -169,7 +169,11 @@ pub fn write_scene(scene: &SceneSpec) -> Result<String, ArmError> {
     w.close();
 
     let axis = scene.frame.hinge_axis();
-    let arm_contype = if scene.block.is_some() { ARM_CONTYPE } else { 0 };
+    let arm_contype = if scene.block.is_some() {
+        ARM_CONTYPE
+    } else {
+        0
+    };
     w.open("default", &[]);
     w.leaf(
         "joint",
@@ -203,7 +207,10 @@ pub fn write_scene(scene: &SceneSpec) -> Result<String, ArmError> {
                 ("size", "0.3 0.3 0.01".into()),
                 ("contype", FLOOR_CONTYPE.to_string()),
                 ("conaffinity", "0".into()),
-                ("friction", format!("{} 0.005 0.0001", num(block_friction(scene)))),
+                (
+                    "friction",
+                    format!("{} 0.005 0.0001", num(block_friction(scene))),
+                ),
                 ("rgba", "0.8 0.8 0.8 1".into()),
             ],
         );

@@ -8,5 +8,5 @@ mod xml;
 
 pub use backbone::{uniform_fractions, Backbone};
 pub use mjcf::{write_scene, BlockSpec, PhysicsOptions, PlaneFrame, SceneSpec};
-pub use xml::num as xml_num;
 pub use spec::{ArmError, ArmSpec, Discretization, MAX_SEGMENTS};
+pub use xml::num as xml_num;

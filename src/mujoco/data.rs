@@ -55,7 +55,9 @@ impl Drop for Data {
 
 impl std::fmt::Debug for Data {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Data").field("time", &self.time_s()).finish()
+        f.debug_struct("Data")
+            .field("time", &self.time_s())
+            .finish()
     }
 }
 
@@ -139,9 +141,7 @@ impl Data {
     /// Resets to the model's reference pose, zero velocity and time 0.
     pub fn reset(&mut self) -> Result<(), MjError> {
         // SAFETY: as in `step`.
-        self.guarded("mj_resetData", |m, d| unsafe {
-            ffi::ccmj_reset_data(m, d)
-        })
+        self.guarded("mj_resetData", |m, d| unsafe { ffi::ccmj_reset_data(m, d) })
     }
 
     /// Simulation time in seconds.

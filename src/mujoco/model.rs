@@ -235,15 +235,18 @@ impl Model {
 
     /// Looks up a body by name.
     pub fn body(&self, name: &str) -> Result<BodyId, MjError> {
-        self.name2id(ffi::mjtObj::mjOBJ_BODY, "body", name).map(BodyId)
+        self.name2id(ffi::mjtObj::mjOBJ_BODY, "body", name)
+            .map(BodyId)
     }
     /// Looks up a site by name.
     pub fn site(&self, name: &str) -> Result<SiteId, MjError> {
-        self.name2id(ffi::mjtObj::mjOBJ_SITE, "site", name).map(SiteId)
+        self.name2id(ffi::mjtObj::mjOBJ_SITE, "site", name)
+            .map(SiteId)
     }
     /// Looks up a joint by name.
     pub fn joint(&self, name: &str) -> Result<JointId, MjError> {
-        self.name2id(ffi::mjtObj::mjOBJ_JOINT, "joint", name).map(JointId)
+        self.name2id(ffi::mjtObj::mjOBJ_JOINT, "joint", name)
+            .map(JointId)
     }
     /// Looks up an actuator by name.
     pub fn actuator(&self, name: &str) -> Result<ActuatorId, MjError> {

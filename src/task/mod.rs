@@ -2,7 +2,9 @@
 
 mod scene;
 
-pub use scene::{push_block, task_scene, SceneParams, PUSH_FRAME, REACH_FRAME, STANDARD_GRAVITY_M_S2};
+pub use scene::{
+    push_block, task_scene, SceneParams, PUSH_FRAME, REACH_FRAME, STANDARD_GRAVITY_M_S2,
+};
 
 use serde::{Deserialize, Serialize};
 

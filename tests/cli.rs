@@ -1,0 +1,125 @@
+//! The command line as a user meets it: outputs, messages and exit codes.
+
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_complexity-curriculum"))
+}
+
+#[test]
+fn mjcf_writes_the_named_scene_that_loads() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = bin()
+        .args(["mjcf", "--task", "planar_reach", "--segments", "5", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let xml = std::fs::read_to_string(dir.path().join("planar_reach_n05.xml")).unwrap();
+    assert!(xml.starts_with("<!--") && xml.contains("N = 5 segments per actuator"));
+    let model = complexity_curriculum::mujoco::Model::from_xml(&xml).unwrap();
+    assert_eq!(model.hinge_joints().len(), 20);
+    // Only the one file, no temporary left behind.
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+}
+
+fn assert_usage_error(args: &[&str], mentions: &[&str]) {
+    let out = bin().args(args).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "args {args:?}: {stderr}");
+    for m in mentions {
+        assert!(stderr.contains(m), "args {args:?}: '{m}' not in: {stderr}");
+    }
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+#[test]
+fn bad_arguments_exit_2_naming_the_argument_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("scenes");
+    let out = out.to_str().unwrap();
+    assert_usage_error(
+        &[
+            "mjcf",
+            "--task",
+            "planar_reach",
+            "--segments",
+            "0",
+            "--out",
+            out,
+        ],
+        &["--segments", "1..=23"],
+    );
+    assert_usage_error(
+        &[
+            "mjcf",
+            "--task",
+            "planar_reach",
+            "--segments",
+            "24",
+            "--out",
+            out,
+        ],
+        &["--segments", "1..=23"],
+    );
+    assert_usage_error(
+        &[
+            "mjcf",
+            "--task",
+            "juggling",
+            "--segments",
+            "5",
+            "--out",
+            out,
+        ],
+        &["--task", "planar_reach", "block_push"],
+    );
+    assert!(
+        !dir.path().join("scenes").exists(),
+        "a failed command left output"
+    );
+    assert_usage_error(
+        &[
+            "mjcf",
+            "--task",
+            "planar_reach",
+            "--segments",
+            "5",
+            "--out",
+            "/proc/no/such/dir",
+        ],
+        &["/proc/no/such/dir"],
+    );
+}
+
+#[test]
+fn a_config_with_an_unknown_key_or_bad_value_is_rejected_by_field_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("c.yaml");
+    std::fs::write(&cfg, "env:\n  action_time_sec: 0.01\n").unwrap();
+    let run = |cfg: &std::path::Path| {
+        bin()
+            .args(["mjcf", "--task", "planar_reach", "--segments", "2", "--out"])
+            .arg(dir.path().join("o"))
+            .arg("--config")
+            .arg(cfg)
+            .output()
+            .unwrap()
+    };
+    let out = run(&cfg);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("action_time_sec"));
+    std::fs::write(&cfg, "physics:\n  physics_dt_s: 0.003\n").unwrap();
+    let out = run(&cfg);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("physics.physics_dt_s") && err.contains("divisor"),
+        "{err}"
+    );
+    assert!(!dir.path().join("o").exists());
+}

@@ -1,0 +1,83 @@
+//! The committed scenes are what the generator writes, and every one loads,
+//! has the named objects and stays finite under random actions.
+
+use complexity_curriculum::commands::mjcf::{scene_file_name, scene_xml, COMMITTED_SEGMENTS};
+use complexity_curriculum::config::Config;
+use complexity_curriculum::mujoco::{Data, Model};
+use complexity_curriculum::task::TaskKind;
+use rand::{Rng, SeedableRng};
+use std::path::Path;
+use std::sync::Arc;
+
+fn committed(task: TaskKind, n: usize) -> String {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("mjcf")
+        .join(scene_file_name(task, n));
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+#[test]
+fn committed_scenes_match_the_generator() {
+    for task in TaskKind::ALL {
+        let config = Config::default_for(task);
+        for n in COMMITTED_SEGMENTS {
+            let fresh = scene_xml(&config, n).unwrap();
+            assert!(
+                fresh == committed(task, n),
+                "mjcf/{} is stale: regenerate with `cargo run --release -- mjcf --out mjcf`",
+                scene_file_name(task, n)
+            );
+        }
+    }
+}
+
+#[test]
+fn every_committed_scene_loads_with_its_named_objects() {
+    for task in TaskKind::ALL {
+        for n in COMMITTED_SEGMENTS {
+            let model = Model::from_xml(&committed(task, n)).unwrap();
+            assert_eq!(model.hinge_joints().len(), 4 * n, "{task} N={n}");
+            for a in 0..4 {
+                model.actuator(&format!("act{a}")).unwrap();
+                model.tendon(&format!("act{a}")).unwrap();
+            }
+            model.site("tip").unwrap();
+            model.site("target").unwrap();
+            if task == TaskKind::BlockPush {
+                model.body("block").unwrap();
+            } else {
+                assert!(model.body("block").is_err());
+            }
+        }
+    }
+}
+
+#[test]
+fn three_seconds_of_random_actions_stay_finite_at_every_n() {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    for task in TaskKind::ALL {
+        for n in COMMITTED_SEGMENTS {
+            let model = Arc::new(Model::from_xml(&committed(task, n)).unwrap());
+            let max = model
+                .actuator_ctrlrange(model.actuator("act0").unwrap())
+                .unwrap()
+                .1;
+            let mut data = Data::new(model.clone()).unwrap();
+            let steps_per_action = (0.01 / model.timestep_s()).round() as usize;
+            let actions = (3.0 / 0.01) as usize;
+            for _ in 0..actions {
+                for c in data.ctrl_mut() {
+                    *c = rng.gen_range(-max..=max);
+                }
+                data.step_n(steps_per_action).unwrap();
+            }
+            assert!(
+                !data.warnings().diverged(),
+                "{task} N={n}: {:?}",
+                data.warnings()
+            );
+            assert!(data.qpos().iter().chain(data.qvel()).all(|x| x.is_finite()));
+            assert!((data.time_s() - 3.0).abs() < 1e-6);
+        }
+    }
+}
