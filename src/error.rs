@@ -18,6 +18,12 @@ pub enum Error {
     /// MuJoCo failed.
     #[error(transparent)]
     Mujoco(#[from] MjError),
+    /// The learner failed (candle, checkpoint format).
+    #[error(transparent)]
+    Ppo(#[from] crate::ppo::PpoError),
+    /// Writing or reading a recording failed.
+    #[error(transparent)]
+    Record(#[from] crate::record::RecordError),
     /// A file or folder could not be read or written.
     #[error("cannot {action} {}: {source}", path.display())]
     Io {
@@ -42,7 +48,7 @@ impl Error {
         match self {
             Error::Arm(_) | Error::Config(_) | Error::Usage(_) | Error::Io { .. } => 2,
             Error::Interrupted(_) => 130,
-            Error::Mujoco(_) => 1,
+            Error::Mujoco(_) | Error::Ppo(_) | Error::Record(_) => 1,
         }
     }
 

@@ -5,10 +5,13 @@
 pub mod arm;
 pub mod commands;
 pub mod config;
+pub mod env;
 pub mod error;
 pub mod fsutil;
 #[allow(unsafe_code)]
 pub mod mujoco;
+pub mod ppo;
+pub mod record;
 pub mod task;
 
 pub use error::{Error, Result};

@@ -3,6 +3,7 @@
 
 use clap::{Parser, Subcommand};
 use complexity_curriculum::arm::MAX_SEGMENTS;
+use complexity_curriculum::commands::bench_env::bench_env;
 use complexity_curriculum::commands::mjcf::{write_mjcf, COMMITTED_SEGMENTS};
 use complexity_curriculum::config::Config;
 use complexity_curriculum::task::TaskKind;
@@ -41,6 +42,30 @@ enum Command {
         #[arg(long)]
         config: Option<PathBuf>,
     },
+    /// Measure env steps per second against a bare mj_step loop on the same model.
+    BenchEnv {
+        /// Task.
+        #[arg(long, value_enum)]
+        task: TaskKind,
+        /// Segments per actuator.
+        #[arg(long, value_parser = segments_arg())]
+        segments: usize,
+        /// Env steps per measurement round (over all envs).
+        #[arg(long, default_value_t = 20_000, value_parser = clap::value_parser!(u64).range(1..))]
+        steps: u64,
+        /// Worker threads.
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=256))]
+        threads: u64,
+        /// Environments (default: 4 per thread).
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..=4096))]
+        envs: Option<u64>,
+        /// Measurement rounds; env and raw alternate, medians are reported.
+        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=100))]
+        rounds: u64,
+        /// Config file (task defaults otherwise).
+        #[arg(long)]
+        config: Option<PathBuf>,
+    },
 }
 
 fn load_config(task: TaskKind, path: Option<&PathBuf>) -> Result<Config> {
@@ -67,6 +92,47 @@ fn run(cli: Cli) -> Result<()> {
                     println!("wrote {}", path.display());
                 }
             }
+            Ok(())
+        }
+        Command::BenchEnv {
+            task,
+            segments,
+            steps,
+            threads,
+            envs,
+            rounds,
+            config,
+        } => {
+            let config = load_config(task, config.as_ref())?;
+            let envs = envs.unwrap_or(4 * threads) as usize;
+            let r = bench_env(
+                &config,
+                segments,
+                steps as usize,
+                threads as usize,
+                envs,
+                rounds as usize,
+            )?;
+            println!(
+                "{} N={} ({} hinges), dt {} s {}, {} physics steps/action, {} envs on {} thread(s)",
+                r.task,
+                r.segments,
+                4 * r.segments,
+                r.physics_dt_s,
+                r.integrator,
+                r.substeps,
+                r.envs,
+                r.threads
+            );
+            println!(
+                "  env steps/s {:>10.0}   raw mj_step/s {:>10.0}   overhead {:+.1}%   (median of {} rounds)",
+                r.env_steps_per_s, r.raw_mj_steps_per_s, r.overhead_pct, r.rounds
+            );
+            println!(
+                "{}",
+                serde_json::to_string(&r)
+                    .map_err(|e| complexity_curriculum::Error::Usage(e.to_string()))?
+            );
             Ok(())
         }
     }

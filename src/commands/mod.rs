@@ -1,3 +1,4 @@
 //! Every CLI command as a library function (main.rs only parses and prints).
 
+pub mod bench_env;
 pub mod mjcf;

@@ -1,11 +1,22 @@
 //! Tasks: the scene each one simulates, its observation, reward and resets.
+//!
+//! A task never touches MJCF text or FFI at run time: it reads named things
+//! through the safe wrapper and composes them, as dm_control's suite does.
 
+pub mod block_push;
+pub mod observation;
+pub mod planar_reach;
+pub mod reward;
 mod scene;
 
+pub use observation::{ObsField, ObsLayout, BACKBONE_POINTS};
 pub use scene::{
     push_block, task_scene, SceneParams, PUSH_FRAME, REACH_FRAME, STANDARD_GRAVITY_M_S2,
 };
 
+use crate::arm::PlaneFrame;
+use crate::mujoco::{Data, MjError, Model};
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 /// The tasks the framework trains on, as in SoMoGym.
@@ -30,10 +41,90 @@ impl TaskKind {
 
     /// Both tasks.
     pub const ALL: [TaskKind; 2] = [TaskKind::PlanarReach, TaskKind::BlockPush];
+
+    /// The plane the task's arm bends in.
+    pub fn frame(self) -> PlaneFrame {
+        match self {
+            TaskKind::PlanarReach => REACH_FRAME,
+            TaskKind::BlockPush => PUSH_FRAME,
+        }
+    }
+
+    /// The task's observation layout.
+    pub fn layout(self) -> &'static ObsLayout {
+        match self {
+            TaskKind::PlanarReach => &planar_reach::LAYOUT,
+            TaskKind::BlockPush => &block_push::LAYOUT,
+        }
+    }
+
+    /// Binds the task to a compiled scene of it.
+    pub fn bind(self, model: &Model, block_start_noise_m: f64) -> Result<Box<dyn Task>, MjError> {
+        Ok(match self {
+            TaskKind::PlanarReach => Box::new(planar_reach::PlanarReach::new(model, self.frame())?),
+            TaskKind::BlockPush => Box::new(block_push::BlockPush::new(
+                model,
+                self.frame(),
+                block_start_noise_m,
+            )?),
+        })
+    }
 }
 
 impl std::fmt::Display for TaskKind {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.name())
     }
+}
+
+/// What the environment computed about the arm this step, in plane terms.
+#[derive(Debug, Clone, Copy)]
+pub struct ArmState<'a> {
+    /// The 20 backbone points (last = tip), m.
+    pub backbone_pos_m: &'a [[f64; 2]],
+    /// Their velocities, m/s.
+    pub backbone_vel_m_s: &'a [[f64; 2]],
+    /// Applied torque per actuator, fraction of the max torque.
+    pub applied_torque_frac: &'a [f64],
+}
+
+impl ArmState<'_> {
+    /// The tip: the last backbone point.
+    pub fn tip(&self) -> [f64; 2] {
+        self.backbone_pos_m[self.backbone_pos_m.len() - 1]
+    }
+}
+
+/// What an episode aims at.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Goal {
+    /// Target, plane coordinates, m.
+    pub target_plane_m: [f64; 2],
+}
+
+/// Reward and status of one action step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Evaluation {
+    /// SoMoGym's reward.
+    pub reward: f64,
+    /// The distance the success rule looks at (tip or block to target), cm.
+    pub distance_cm: f64,
+    /// Whether the success rule holds now.
+    pub success: bool,
+    /// The episode must end (block out of bounds).
+    pub terminated: bool,
+}
+
+/// A task bound to one compiled scene; shared read-only by all envs.
+pub trait Task: Send + Sync {
+    /// Which task.
+    fn kind(&self) -> TaskKind;
+    /// Observation layout.
+    fn layout(&self) -> &'static ObsLayout;
+    /// Samples the episode's goal and start, writing them into `data`.
+    fn start_episode(&self, data: &mut Data, rng: &mut ChaCha8Rng) -> Goal;
+    /// Writes the observation (`layout().dim()` entries).
+    fn observe(&self, arm: &ArmState, data: &Data, goal: &Goal, out: &mut [f32]);
+    /// Reward, distance, success and termination.
+    fn evaluate(&self, arm: &ArmState, data: &Data, goal: &Goal) -> Evaluation;
 }

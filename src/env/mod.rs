@@ -1,0 +1,9 @@
+//! Environments: one task over one MuJoCo data, and a vector of them.
+
+mod model;
+mod single;
+mod vec_env;
+
+pub use model::{EnvModel, SavedState};
+pub use single::{Env, EpisodeStats, StepInfo};
+pub use vec_env::VecEnv;

@@ -1,0 +1,176 @@
+//! What all environments on one scene share: the compiled model, the task
+//! bound to it, named indices and the settled rest state.
+
+use crate::arm::{uniform_fractions, Backbone, Discretization};
+use crate::commands::mjcf::scene_xml;
+use crate::config::Config;
+use crate::error::{Error, Result};
+use crate::mujoco::{Data, MjError, Model, SiteId};
+use crate::task::{Task, TaskKind, BACKBONE_POINTS};
+use std::sync::Arc;
+
+/// A snapshot of the state variables that define a simulation, enough to
+/// restore it bit for bit (derived quantities are recomputed by forward).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SavedState {
+    /// Generalized positions.
+    pub qpos: Vec<f64>,
+    /// Generalized velocities.
+    pub qvel: Vec<f64>,
+    /// Actuator activations.
+    pub act: Vec<f64>,
+    /// Solver warm start.
+    pub qacc_warmstart: Vec<f64>,
+}
+
+impl SavedState {
+    /// Captures `data`'s state.
+    pub fn capture(data: &Data) -> SavedState {
+        SavedState {
+            qpos: data.qpos().to_vec(),
+            qvel: data.qvel().to_vec(),
+            act: data.act().to_vec(),
+            qacc_warmstart: data.qacc_warmstart().to_vec(),
+        }
+    }
+
+    /// Writes the state back, with time 0, zero controls and cleared
+    /// warning counters. Call `forward` afterwards.
+    pub fn restore(&self, data: &mut Data) {
+        data.qpos_mut().copy_from_slice(&self.qpos);
+        data.qvel_mut().copy_from_slice(&self.qvel);
+        data.act_mut().copy_from_slice(&self.act);
+        data.qacc_warmstart_mut()
+            .copy_from_slice(&self.qacc_warmstart);
+        data.ctrl_mut().iter_mut().for_each(|c| *c = 0.0);
+        data.set_time_s(0.0);
+        data.clear_warnings();
+    }
+}
+
+/// One scene, ready for many environments (shared through an `Arc`).
+pub struct EnvModel {
+    /// The run configuration the scene was built from.
+    pub config: Config,
+    /// Segments per actuator.
+    pub segments: usize,
+    /// The MJCF text the model was compiled from.
+    pub xml: String,
+    /// The compiled model.
+    pub model: Arc<Model>,
+    /// The task bound to this model.
+    pub task: Box<dyn Task>,
+    /// Discretization constants.
+    pub disc: Discretization,
+    /// Backbone sampler template (cloned per env for its scratch space).
+    pub backbone: Backbone,
+    /// First qpos index of the arm's hinges (they are contiguous, base to tip).
+    pub arm_qpos: usize,
+    /// First dof index of the arm's hinges.
+    pub arm_dof: usize,
+    /// Control index of each actuator `act0`...
+    pub ctrl_index: Vec<usize>,
+    /// The `tip` site.
+    pub tip_site: SiteId,
+    /// Body ids of the arm's hinge bodies, base to tip (for drawing).
+    pub arm_bodies: Vec<crate::mujoco::BodyId>,
+    /// The `base` body.
+    pub base_body: crate::mujoco::BodyId,
+    /// Full actuator torque, N m.
+    pub max_torque_n_m: f64,
+    /// Physics steps per action.
+    pub substeps: usize,
+    /// Largest torque change per physics step, N m (the ramp).
+    pub torque_step_n_m: f64,
+    /// The rest state after `settle_time_s` of zero action.
+    pub settled: SavedState,
+}
+
+impl std::fmt::Debug for EnvModel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("EnvModel")
+            .field("task", &self.config.task)
+            .field("segments", &self.segments)
+            .finish()
+    }
+}
+
+impl EnvModel {
+    /// Generates the task's scene at `segments`, compiles it and settles it.
+    pub fn build(config: &Config, segments: usize) -> Result<Arc<EnvModel>> {
+        config.validate()?;
+        let xml = scene_xml(config, segments)?;
+        let model = Arc::new(Model::from_xml(&xml)?);
+        let disc = config.arm.discretize(segments)?;
+        let task = config.task.bind(&model, config.env.block_start_noise_m)?;
+
+        let mut hinge_qpos = Vec::with_capacity(disc.joints);
+        let mut hinge_dof = Vec::with_capacity(disc.joints);
+        let mut arm_bodies = Vec::with_capacity(disc.joints);
+        for j in 0..disc.joints {
+            let name = format!("a{}s{}", disc.actuator_of_joint(j), j % segments);
+            let joint = model.joint(&name)?;
+            hinge_qpos.push(model.jnt_qposadr(joint));
+            hinge_dof.push(model.jnt_dofadr(joint));
+            arm_bodies.push(model.body(&name)?);
+        }
+        let contiguous = |v: &[usize]| v.windows(2).all(|w| w[1] == w[0] + 1);
+        if !contiguous(&hinge_qpos) || !contiguous(&hinge_dof) {
+            return Err(Error::Mujoco(MjError::Invalid(
+                "the arm's hinges are not contiguous in qpos".into(),
+            )));
+        }
+        let ctrl_index = (0..config.arm.actuators)
+            .map(|a| model.actuator(&format!("act{a}")).map(|id| id.index()))
+            .collect::<std::result::Result<Vec<_>, _>>()?;
+        let max_torque_n_m = config.arm.max_torque_n_m();
+        let dt = config.physics.physics_dt_s;
+
+        let mut data = Data::new(model.clone())?;
+        data.forward()?;
+        let settle_steps = (config.env.settle_time_s / dt).round() as usize;
+        data.step_n(settle_steps)?;
+        if data.warnings().diverged() {
+            return Err(Error::Mujoco(MjError::Invalid(format!(
+                "the rest state of {} at N={segments} diverged while settling",
+                config.task
+            ))));
+        }
+        let settled = SavedState::capture(&data);
+
+        Ok(Arc::new(EnvModel {
+            backbone: Backbone::new(&disc, &uniform_fractions(BACKBONE_POINTS)),
+            arm_qpos: hinge_qpos[0],
+            arm_dof: hinge_dof[0],
+            ctrl_index,
+            tip_site: model.site("tip")?,
+            base_body: model.body("base")?,
+            arm_bodies,
+            max_torque_n_m,
+            substeps: config.substeps(),
+            torque_step_n_m: config.env.torque_rate_per_s * max_torque_n_m * dt,
+            settled,
+            config: config.clone(),
+            segments,
+            xml,
+            model,
+            task,
+            disc,
+        }))
+    }
+
+    /// Which task.
+    pub fn task_kind(&self) -> TaskKind {
+        self.config.task
+    }
+
+    /// Observation length.
+    pub fn obs_dim(&self) -> usize {
+        self.task.layout().dim()
+    }
+
+    /// Action length (one per actuator).
+    pub fn act_dim(&self) -> usize {
+        self.ctrl_index.len()
+    }
+}

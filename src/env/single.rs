@@ -1,0 +1,260 @@
+//! One environment: a task over one MuJoCo `Data`, with SoMoGym's action
+//! handling (held actions, torque ramp) and automatic reset.
+
+use super::model::EnvModel;
+use crate::arm::Backbone;
+use crate::error::Result;
+use crate::mujoco::Data;
+use crate::task::{ArmState, Evaluation, Goal, BACKBONE_POINTS};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::sync::Arc;
+
+/// Statistics of a finished episode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EpisodeStats {
+    /// Sum of rewards.
+    pub episode_return: f64,
+    /// Action steps taken.
+    pub length: usize,
+    /// Success rule at the last step.
+    pub success: bool,
+    /// Task distance at the last step, cm.
+    pub final_distance_cm: f64,
+    /// The episode was cut short by a diverged simulation.
+    pub diverged: bool,
+}
+
+/// What one action step did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepInfo {
+    /// SoMoGym's reward for the step.
+    pub reward: f64,
+    /// The task ended the episode (e.g. block out of bounds).
+    pub terminated: bool,
+    /// The episode was cut (time limit or divergence).
+    pub truncated: bool,
+    /// The simulation diverged this step (NaN/Inf or MuJoCo's bad-value
+    /// warnings); the episode was truncated and the env reset.
+    pub diverged: bool,
+    /// Success rule now.
+    pub success: bool,
+    /// Task distance now, cm.
+    pub distance_cm: f64,
+    /// Set when the episode ended this step.
+    pub episode: Option<EpisodeStats>,
+}
+
+impl StepInfo {
+    /// Whether the episode ended (and the env was reset).
+    pub fn done(&self) -> bool {
+        self.terminated || self.truncated
+    }
+}
+
+/// One environment. Its RNG is its own, so results do not depend on which
+/// thread steps it.
+pub struct Env {
+    model: Arc<EnvModel>,
+    data: Data,
+    rng: ChaCha8Rng,
+    goal: Goal,
+    applied_n_m: Vec<f64>,
+    torque_frac: Vec<f64>,
+    backbone: Backbone,
+    pos: Vec<[f64; 2]>,
+    vel: Vec<[f64; 2]>,
+    step_in_episode: usize,
+    episode_return: f64,
+    divergences: u64,
+    last: Evaluation,
+}
+
+impl Env {
+    /// Creates an env on `model`; `seed` and `stream` select its RNG stream.
+    pub fn new(model: Arc<EnvModel>, seed: u64, stream: u64) -> Result<Env> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(stream);
+        let nact = model.act_dim();
+        let data = Data::new(model.model.clone())?;
+        Ok(Env {
+            backbone: model.backbone.clone(),
+            data,
+            rng,
+            goal: Goal {
+                target_plane_m: [0.0, 0.0],
+            },
+            applied_n_m: vec![0.0; nact],
+            torque_frac: vec![0.0; nact],
+            pos: vec![[0.0; 2]; BACKBONE_POINTS],
+            vel: vec![[0.0; 2]; BACKBONE_POINTS],
+            step_in_episode: 0,
+            episode_return: 0.0,
+            divergences: 0,
+            last: Evaluation {
+                reward: 0.0,
+                distance_cm: 0.0,
+                success: false,
+                terminated: false,
+            },
+            model,
+        })
+    }
+
+    /// The shared scene.
+    pub fn env_model(&self) -> &Arc<EnvModel> {
+        &self.model
+    }
+
+    /// The simulation state (read-only).
+    pub fn data(&self) -> &Data {
+        &self.data
+    }
+
+    /// The current episode's goal.
+    pub fn goal(&self) -> Goal {
+        self.goal
+    }
+
+    /// Torque each actuator applies now, N m.
+    pub fn applied_torque_n_m(&self) -> &[f64] {
+        &self.applied_n_m
+    }
+
+    /// Action steps taken in the current episode.
+    pub fn step_in_episode(&self) -> usize {
+        self.step_in_episode
+    }
+
+    /// Diverged episodes so far.
+    pub fn divergences(&self) -> u64 {
+        self.divergences
+    }
+
+    /// The 20 backbone points (plane coordinates, m) as of the last
+    /// observation.
+    pub fn backbone_pos_m(&self) -> &[[f64; 2]] {
+        &self.pos
+    }
+
+    /// Recomputes MuJoCo's derived quantities (body and site positions) for
+    /// the current state. `mj_step` leaves them one step behind the state the
+    /// observation describes; recording and tests that read them call this.
+    /// It does not change the trajectory.
+    pub fn sync_derived(&mut self) -> Result<()> {
+        Ok(self.data.forward()?)
+    }
+
+    /// Starts a new episode: restores the settled rest state, samples the
+    /// goal, and writes the first observation.
+    pub fn reset(&mut self, obs: &mut [f32]) -> Result<()> {
+        self.model.settled.restore(&mut self.data);
+        self.goal = self.model.task.start_episode(&mut self.data, &mut self.rng);
+        self.data.forward()?;
+        self.applied_n_m.iter_mut().for_each(|t| *t = 0.0);
+        self.step_in_episode = 0;
+        self.episode_return = 0.0;
+        self.observe(obs);
+        Ok(())
+    }
+
+    fn observe(&mut self, obs: &mut [f32]) {
+        let m = &self.model;
+        let n = m.disc.joints;
+        let q = &self.data.qpos()[m.arm_qpos..m.arm_qpos + n];
+        let qd = &self.data.qvel()[m.arm_dof..m.arm_dof + n];
+        self.backbone.evaluate(q, qd, &mut self.pos, &mut self.vel);
+        for (f, t) in self.torque_frac.iter_mut().zip(&self.applied_n_m) {
+            *f = t / m.max_torque_n_m;
+        }
+        let arm = ArmState {
+            backbone_pos_m: &self.pos,
+            backbone_vel_m_s: &self.vel,
+            applied_torque_frac: &self.torque_frac,
+        };
+        m.task.observe(&arm, &self.data, &self.goal, obs);
+        self.last = m.task.evaluate(&arm, &self.data, &self.goal);
+    }
+
+    /// Holds `action` (in [-1, 1] per actuator, clipped) for one action step,
+    /// ramping the applied torques toward it within the physics steps.
+    /// When the episode ends, `final_obs` gets its last observation, the env
+    /// resets and `obs` gets the new episode's first one.
+    pub fn step(
+        &mut self,
+        action: &[f32],
+        obs: &mut [f32],
+        final_obs: &mut [f32],
+    ) -> Result<StepInfo> {
+        let m = self.model.clone();
+        let max_step = m.torque_step_n_m;
+        let mut diverged = false;
+        for _ in 0..m.substeps {
+            for (a, (&ctrl, applied)) in m
+                .ctrl_index
+                .iter()
+                .zip(self.applied_n_m.iter_mut())
+                .enumerate()
+            {
+                let cmd = action.get(a).copied().unwrap_or(0.0);
+                let cmd = if cmd.is_finite() {
+                    cmd.clamp(-1.0, 1.0)
+                } else {
+                    0.0
+                };
+                let target = f64::from(cmd) * m.max_torque_n_m;
+                *applied += (target - *applied).clamp(-max_step, max_step);
+                self.data.ctrl_mut()[ctrl] = *applied;
+            }
+            // A MuJoCo error leaves reset data: count it as a divergence.
+            if self.data.step().is_err() || self.data.warnings().diverged() {
+                diverged = true;
+                break;
+            }
+        }
+        if !diverged {
+            diverged = !self
+                .data
+                .qpos()
+                .iter()
+                .chain(self.data.qvel())
+                .all(|x| x.is_finite());
+        }
+        self.step_in_episode += 1;
+        self.observe(obs);
+        let eval = self.last;
+        let reward = if diverged { 0.0 } else { eval.reward };
+        self.episode_return += reward;
+        let terminated = !diverged && eval.terminated;
+        let truncated =
+            diverged || (!terminated && self.step_in_episode >= m.config.env.episode_steps);
+        let mut info = StepInfo {
+            reward,
+            terminated,
+            truncated,
+            diverged,
+            success: eval.success && !diverged,
+            distance_cm: eval.distance_cm,
+            episode: None,
+        };
+        if info.done() {
+            if diverged {
+                self.divergences += 1;
+            }
+            info.episode = Some(EpisodeStats {
+                episode_return: self.episode_return,
+                length: self.step_in_episode,
+                success: info.success,
+                final_distance_cm: eval.distance_cm,
+                diverged,
+            });
+            final_obs.copy_from_slice(obs);
+            self.reset(obs)?;
+            if diverged {
+                // The diverged state says nothing; hand on a finite one.
+                final_obs.copy_from_slice(obs);
+            }
+        }
+        Ok(info)
+    }
+}

@@ -1,0 +1,207 @@
+//! Many environments over one shared model, stepped on worker threads.
+
+use super::model::EnvModel;
+use super::single::{Env, StepInfo};
+use crate::error::{Error, Result};
+use rayon::prelude::*;
+use std::sync::Arc;
+
+/// `n` environments with automatic reset. Env `i` draws from RNG stream `i`
+/// of the run seed, so trajectories are identical whatever the thread count.
+pub struct VecEnv {
+    envs: Vec<Env>,
+    pool: Option<rayon::ThreadPool>,
+    threads: usize,
+    obs_dim: usize,
+    act_dim: usize,
+    obs: Vec<f32>,
+    final_obs: Vec<f32>,
+    infos: Vec<StepInfo>,
+}
+
+impl VecEnv {
+    /// Builds `n` envs on `model`, stepped by `threads` workers (1 = inline,
+    /// no pool).
+    pub fn new(model: Arc<EnvModel>, n: usize, threads: usize, seed: u64) -> Result<VecEnv> {
+        if n == 0 {
+            return Err(Error::Usage(
+                "the number of environments must be at least 1".into(),
+            ));
+        }
+        let threads = threads.clamp(1, n);
+        let pool = if threads > 1 {
+            Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .thread_name(|i| format!("env-worker-{i}"))
+                    .build()
+                    .map_err(|e| {
+                        Error::Usage(format!("cannot start {threads} env threads: {e}"))
+                    })?,
+            )
+        } else {
+            None
+        };
+        let envs = (0..n)
+            .map(|i| Env::new(model.clone(), seed, i as u64))
+            .collect::<Result<Vec<_>>>()?;
+        let obs_dim = model.obs_dim();
+        let blank = StepInfo {
+            reward: 0.0,
+            terminated: false,
+            truncated: false,
+            diverged: false,
+            success: false,
+            distance_cm: 0.0,
+            episode: None,
+        };
+        Ok(VecEnv {
+            envs,
+            pool,
+            threads,
+            obs_dim,
+            act_dim: model.act_dim(),
+            obs: vec![0.0; n * obs_dim],
+            final_obs: vec![0.0; n * obs_dim],
+            infos: vec![blank; n],
+        })
+    }
+
+    /// Number of environments.
+    pub fn len(&self) -> usize {
+        self.envs.len()
+    }
+
+    /// Whether there is no environment (never: `new` refuses n = 0).
+    pub fn is_empty(&self) -> bool {
+        self.envs.is_empty()
+    }
+
+    /// Worker threads stepping the envs.
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+
+    /// Observation length per env.
+    pub fn obs_dim(&self) -> usize {
+        self.obs_dim
+    }
+
+    /// Action length per env.
+    pub fn act_dim(&self) -> usize {
+        self.act_dim
+    }
+
+    /// The shared scene.
+    pub fn env_model(&self) -> &Arc<EnvModel> {
+        self.envs[0].env_model()
+    }
+
+    /// The environments (e.g. to read one's state for recording).
+    pub fn envs(&self) -> &[Env] {
+        &self.envs
+    }
+
+    /// Current observations, `len() * obs_dim()` row-major.
+    pub fn obs(&self) -> &[f32] {
+        &self.obs
+    }
+
+    /// Last observations of the episodes that ended in the last step (rows
+    /// of envs whose info says done; other rows are stale).
+    pub fn final_obs(&self) -> &[f32] {
+        &self.final_obs
+    }
+
+    /// Per-env results of the last step.
+    pub fn infos(&self) -> &[StepInfo] {
+        &self.infos
+    }
+
+    /// Diverged episodes so far, over all envs.
+    pub fn divergences(&self) -> u64 {
+        self.envs.iter().map(|e| e.divergences()).sum()
+    }
+
+    fn chunk(&self) -> usize {
+        self.envs.len().div_ceil(self.threads)
+    }
+
+    /// Resets every env; returns the first observations.
+    pub fn reset(&mut self) -> Result<&[f32]> {
+        let dim = self.obs_dim;
+        let chunk = self.chunk();
+        let envs = &mut self.envs;
+        let obs = &mut self.obs;
+        let work = move || {
+            envs.par_chunks_mut(chunk)
+                .zip(obs.par_chunks_mut(chunk * dim))
+                .try_for_each(|(es, os)| {
+                    es.iter_mut()
+                        .zip(os.chunks_mut(dim))
+                        .try_for_each(|(e, o)| e.reset(o))
+                })
+        };
+        match &self.pool {
+            Some(pool) => pool.install(work)?,
+            None => {
+                for (e, o) in self.envs.iter_mut().zip(self.obs.chunks_mut(dim)) {
+                    e.reset(o)?;
+                }
+            }
+        }
+        Ok(&self.obs)
+    }
+
+    /// Steps every env with its row of `actions` (`len() * act_dim()`).
+    pub fn step(&mut self, actions: &[f32]) -> Result<&[StepInfo]> {
+        let (dim, adim) = (self.obs_dim, self.act_dim);
+        if actions.len() != self.envs.len() * adim {
+            return Err(Error::Usage(format!(
+                "expected {} actions, got {}",
+                self.envs.len() * adim,
+                actions.len()
+            )));
+        }
+        match &self.pool {
+            None => {
+                for (((e, a), (o, f)), info) in self
+                    .envs
+                    .iter_mut()
+                    .zip(actions.chunks(adim))
+                    .zip(self.obs.chunks_mut(dim).zip(self.final_obs.chunks_mut(dim)))
+                    .zip(self.infos.iter_mut())
+                {
+                    *info = e.step(a, o, f)?;
+                }
+            }
+            Some(pool) => {
+                let chunk = self.envs.len().div_ceil(self.threads);
+                let envs = &mut self.envs;
+                let obs = &mut self.obs;
+                let final_obs = &mut self.final_obs;
+                let infos = &mut self.infos;
+                pool.install(move || {
+                    envs.par_chunks_mut(chunk)
+                        .zip(actions.par_chunks(chunk * adim))
+                        .zip(obs.par_chunks_mut(chunk * dim))
+                        .zip(final_obs.par_chunks_mut(chunk * dim))
+                        .zip(infos.par_chunks_mut(chunk))
+                        .try_for_each(|((((es, a), o), f), inf)| -> Result<()> {
+                            for ((((e, a), o), f), info) in es
+                                .iter_mut()
+                                .zip(a.chunks(adim))
+                                .zip(o.chunks_mut(dim))
+                                .zip(f.chunks_mut(dim))
+                                .zip(inf.iter_mut())
+                            {
+                                *info = e.step(a, o, f)?;
+                            }
+                            Ok(())
+                        })
+                })?;
+            }
+        }
+        Ok(&self.infos)
+    }
+}

@@ -1,0 +1,229 @@
+//! A fast, exp-based tanh for candle on CPU, with its own backward pass.
+//!
+//! candle's `Tensor::tanh` calls libm's `tanhf` per element (~40 ns here),
+//! while libm's `expf` costs ~5 ns and a branch-free polynomial exp that
+//! the compiler vectorizes well under 1 ns, so the hidden layers'
+//! activations dominated a training step. Here tanh is
+//! `1 - 2 / (exp(2x) + 1)`, which
+//! - never produces NaN for finite or infinite x: the exp's input is
+//!   clamped to [-87, 88], where the formula already rounds to exactly ±1;
+//! - for |x| < 0.25 (where that form loses relative accuracy to
+//!   cancellation) is replaced by the odd Taylor series up to x^9, whose
+//!   truncation error there is below 1e-8 relative.
+//!
+//! A formula built from candle tensor ops would not do: it costs 4-5 passes
+//! and its backward computes `0 * inf = NaN` once `exp` overflows (|x| > 44).
+//! So this is a candle `CustomOp1` whose backward is a second fused op,
+//! `grad * (1 - y^2)` from the saved output `y`: one pass each way.
+
+use candle_core::{CpuStorage, CustomOp1, CustomOp2, Layout, Result, Shape, Tensor};
+
+/// `exp(x)` for f32 without libm: Cody-Waite range reduction and Cephes'
+/// degree-5 polynomial (about 1 ulp), branch-free so that loops over
+/// slices auto-vectorize. Inputs are clamped to [-87, 88], so the result
+/// is always a finite normal number (or NaN for NaN).
+#[inline(always)]
+pub fn exp_f32(x: f32) -> f32 {
+    let x = x.clamp(-87.0, 88.0);
+    // n = round(x / ln 2) by the 1.5 * 2^23 trick (pure SSE2 arithmetic).
+    let n = (x * std::f32::consts::LOG2_E + 12_582_912.0) - 12_582_912.0;
+    let r = x - n * 0.693_359_4 - n * -2.121_944_4e-4;
+    let mut p = 1.987_569_1e-4;
+    p = p * r + 1.398_199_9e-3;
+    p = p * r + 8.333_452e-3;
+    p = p * r + 4.166_579_6e-2;
+    p = p * r + 1.666_666_5e-1;
+    p = p * r + 5.000_000_1e-1;
+    let e = p * r * r + r + 1.0;
+    // 2^n through the exponent bits; n + 127 lies in [1, 254].
+    e * f32::from_bits(((n as i32 + 127) as u32) << 23)
+}
+
+/// tanh of one f32 from one `exp`; within a few ulp of the exact value.
+#[inline(always)]
+pub fn tanh_f32(x: f32) -> f32 {
+    let x2 = x * x;
+    let p = 62.0 / 2835.0;
+    let p = -17.0 / 315.0 + x2 * p;
+    let p = 2.0 / 15.0 + x2 * p;
+    let p = -1.0 / 3.0 + x2 * p;
+    let series = x + x * x2 * p;
+    let closed = 1.0 - 2.0 / (exp_f32(2.0 * x) + 1.0);
+    if x.abs() < 0.25 {
+        series
+    } else {
+        closed
+    }
+}
+
+/// Applies the fast tanh to a tensor (any shape, f32), differentiably.
+pub fn fast_tanh(x: &Tensor) -> Result<Tensor> {
+    x.contiguous()?.apply_op1(FastTanh)
+}
+
+/// The contiguous f32 slice a custom op works on, or an error naming the op.
+fn f32_slice<'a>(op: &str, storage: &'a CpuStorage, layout: &Layout) -> Result<&'a [f32]> {
+    let CpuStorage::F32(data) = storage else {
+        candle_core::bail!("{op}: only f32 tensors are supported");
+    };
+    match layout.contiguous_offsets() {
+        Some((start, end)) => Ok(&data[start..end]),
+        None => candle_core::bail!("{op}: input must be contiguous"),
+    }
+}
+
+/// Forward op: `y = tanh(x)`.
+struct FastTanh;
+
+impl CustomOp1 for FastTanh {
+    fn name(&self) -> &'static str {
+        "fast-tanh"
+    }
+
+    fn cpu_fwd(&self, storage: &CpuStorage, layout: &Layout) -> Result<(CpuStorage, Shape)> {
+        let xs = f32_slice(self.name(), storage, layout)?;
+        let ys: Vec<f32> = xs.iter().map(|&x| tanh_f32(x)).collect();
+        Ok((CpuStorage::F32(ys), layout.shape().clone()))
+    }
+
+    fn bwd(&self, _arg: &Tensor, res: &Tensor, grad_res: &Tensor) -> Result<Option<Tensor>> {
+        let grad = res
+            .contiguous()?
+            .apply_op2_no_bwd(&grad_res.contiguous()?, &TanhGrad)?;
+        Ok(Some(grad))
+    }
+}
+
+/// Backward op: `(y, g) -> g * (1 - y^2)`.
+struct TanhGrad;
+
+impl CustomOp2 for TanhGrad {
+    fn name(&self) -> &'static str {
+        "fast-tanh-grad"
+    }
+
+    fn cpu_fwd(
+        &self,
+        s1: &CpuStorage,
+        l1: &Layout,
+        s2: &CpuStorage,
+        l2: &Layout,
+    ) -> Result<(CpuStorage, Shape)> {
+        if l1.shape() != l2.shape() {
+            candle_core::bail!(
+                "{}: shapes differ ({:?} vs {:?})",
+                self.name(),
+                l1.shape(),
+                l2.shape()
+            );
+        }
+        let ys = f32_slice(self.name(), s1, l1)?;
+        let gs = f32_slice(self.name(), s2, l2)?;
+        let out: Vec<f32> = ys
+            .iter()
+            .zip(gs)
+            .map(|(&y, &g)| g * (1.0 - y * y))
+            .collect();
+        Ok((CpuStorage::F32(out), l1.shape().clone()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use candle_core::{Device, Var};
+
+    fn samples() -> Vec<f32> {
+        let mut xs: Vec<f32> = (-4000..=4000).map(|i| i as f32 * 0.005).collect();
+        xs.extend([
+            0.0,
+            -0.0,
+            1e-30,
+            -1e-30,
+            1e-8,
+            -1e-7,
+            30.0,
+            -30.0,
+            50.0,
+            -50.0,
+            100.0,
+            1e6,
+            -1e6,
+            f32::MAX,
+            -f32::MAX,
+        ]);
+        xs.push(f32::INFINITY);
+        xs.push(f32::NEG_INFINITY);
+        xs
+    }
+
+    #[test]
+    fn polynomial_exp_is_accurate_and_saturates() {
+        for i in -8700..=8800 {
+            let x = i as f32 * 0.01;
+            let exact = (x as f64).exp();
+            let got = exp_f32(x) as f64;
+            assert!((got - exact).abs() <= 3.0 * f32::EPSILON as f64 * exact, "exp({x}) = {got}");
+        }
+        assert_eq!(exp_f32(0.0), 1.0);
+        assert!(exp_f32(1e9).is_finite() && exp_f32(-1e9) > 0.0);
+        assert!(exp_f32(f32::NAN).is_nan());
+    }
+
+    #[test]
+    fn matches_exact_tanh_including_extremes() {
+        for x in samples() {
+            let exact = (x as f64).tanh();
+            let got = tanh_f32(x) as f64;
+            let tol = 8.0 * f32::EPSILON as f64 * exact.abs() + 1e-37;
+            assert!(
+                (got - exact).abs() <= tol,
+                "tanh({x}) = {got}, exact {exact}"
+            );
+        }
+        assert!(tanh_f32(f32::NAN).is_nan());
+    }
+
+    #[test]
+    fn tensor_op_and_gradient_match_candle_tanh() -> Result<()> {
+        let dev = Device::Cpu;
+        let xs = samples();
+        let n = xs.len();
+        let x = Var::from_vec(xs.clone(), (n,), &dev)?;
+        // Weight the outputs so each element's gradient is distinct.
+        let ws: Vec<f32> = (0..n).map(|i| 1.0 + (i % 7) as f32).collect();
+        let w = Tensor::from_vec(ws.clone(), (n,), &dev)?;
+
+        let y_fast = fast_tanh(x.as_tensor())?;
+        let g_fast = (&y_fast * &w)?.sum_all()?.backward()?;
+        let y_ref = x.as_tensor().tanh()?;
+        let g_ref = (&y_ref * &w)?.sum_all()?.backward()?;
+
+        let yf = y_fast.to_vec1::<f32>()?;
+        let yr = y_ref.to_vec1::<f32>()?;
+        let gf = g_fast.get(x.as_tensor()).map(|g| g.to_vec1::<f32>());
+        let gr = g_ref.get(x.as_tensor()).map(|g| g.to_vec1::<f32>());
+        let (Some(gf), Some(gr)) = (gf, gr) else {
+            panic!("no gradient for x");
+        };
+        let (gf, gr) = (gf?, gr?);
+        for i in 0..n {
+            assert!((yf[i] - yr[i]).abs() <= 2e-7, "y at x={}", xs[i]);
+            assert!(gf[i].is_finite(), "gradient at x={} is {}", xs[i], gf[i]);
+            assert!(
+                (gf[i] - gr[i]).abs() <= 1e-5 * ws[i],
+                "grad at x={}: {} vs {}",
+                xs[i],
+                gf[i],
+                gr[i]
+            );
+        }
+        // The derivative 1 - tanh^2 itself, against the analytic value.
+        for (i, &x) in xs.iter().enumerate().filter(|(_, x)| x.abs() < 5.0) {
+            let d = 1.0 - (x as f64).tanh().powi(2);
+            let wi = ws[i] as f64;
+            assert!((gf[i] as f64 - wi * d).abs() < 1e-6 * wi, "d/dx at {x}");
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,82 @@
+//! The filmstrip: up to 12 evenly spaced steps of one episode in a 4x3
+//! grid, all in the same window, so the motion reads at a glance.
+
+use super::render::{
+    draw_panel, text, PanelStyle, FILMSTRIP_COLUMNS, FILMSTRIP_ROWS, FILMSTRIP_SIZE_PX,
+    FILMSTRIP_TITLE_PX,
+};
+use super::view::{fit_window, Plane};
+use super::{EpisodeRecording, Recording};
+use plotters::prelude::*;
+use std::path::Path;
+
+/// Draws the filmstrip of `ep` to `path` ([`FILMSTRIP_SIZE_PX`]).
+pub(crate) fn draw_filmstrip(
+    rec: &Recording,
+    ep: &EpisodeRecording,
+    plane: Plane,
+    path: &Path,
+) -> Result<(), String> {
+    let root = BitMapBackend::new(path, FILMSTRIP_SIZE_PX).into_drawing_area();
+    root.fill(&WHITE).map_err(text)?;
+    let indices = panel_indices(ep.frames.len(), FILMSTRIP_COLUMNS * FILMSTRIP_ROWS);
+    let last_t = ep.frames.last().map_or(0.0, |f| f.time_s);
+    let title = format!(
+        "{}  N={}  episode {}: {} of {} steps, t = 0 to {:.2} s",
+        rec.task,
+        rec.segments,
+        ep.episode,
+        indices.len(),
+        ep.frames.len(),
+        last_t
+    );
+    let (title_band, grid) = root.split_vertically(FILMSTRIP_TITLE_PX);
+    title_band
+        .titled(&title, ("sans-serif", 22).into_font().color(&BLACK))
+        .map_err(text)?;
+    let panels = grid.split_evenly((FILMSTRIP_ROWS, FILMSTRIP_COLUMNS));
+    let style = PanelStyle::PANEL;
+    let mut window = None;
+    for (panel, &index) in panels.iter().zip(&indices) {
+        let state = &ep.states[index];
+        let caption = format!("step {}  t = {:.2} s", state.step, ep.frames[index].time_s);
+        let area = panel
+            .titled(&caption, ("sans-serif", 14).into_font().color(&BLACK))
+            .map_err(text)?;
+        // Every panel has the same size, so one window fits them all.
+        let window = window.get_or_insert_with(|| {
+            fit_window(plane, &ep.frames, style.plot_px(area.dim_in_pixel()))
+        });
+        draw_panel(&area, plane, window, ep, index, &style)?;
+    }
+    root.present().map_err(text)
+}
+
+/// `m` indices spread evenly over `0..n`, first and last included.
+fn panel_indices(n: usize, m: usize) -> Vec<usize> {
+    if n == 0 || m == 0 {
+        return Vec::new();
+    }
+    let m = m.min(n);
+    if m == 1 {
+        return vec![0];
+    }
+    let mut v: Vec<usize> = (0..m)
+        .map(|k| ((k * (n - 1)) as f64 / (m - 1) as f64).round() as usize)
+        .collect();
+    v.dedup();
+    v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::panel_indices;
+
+    #[test]
+    fn evenly_spaced_with_ends() {
+        assert_eq!(panel_indices(10, 12), (0..10).collect::<Vec<_>>());
+        let v = panel_indices(100, 12);
+        assert_eq!((v.len(), v[0], v[11]), (12, 0, 99));
+        assert_eq!(panel_indices(1, 12), vec![0]);
+    }
+}

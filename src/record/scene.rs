@@ -1,0 +1,333 @@
+//! One [`SceneFrame`] as a Foxglove `SceneUpdate`, and back.
+//!
+//! Foxglove has no capsule primitive, so the arm (entity `arm`) is drawn as
+//! a chain of capsules: one cylinder per polyline segment (4N+1 for 4N+2
+//! points) plus one sphere of the same diameter at every polyline point
+//! (base, hinges, tip: 4N+2), which rounds the joints. The spheres' centres
+//! are the polyline points exactly, which is how the reader recovers them.
+//! Other entities: `tip` (red sphere), `target` (green, translucent
+//! sphere), and for pushing `block` (blue cube with its pose) and `floor`
+//! (light grey slab whose top face is z = 0). All live in frame `world`,
+//! have lifetime 0 and `frame_locked` false, and are replaced each step by
+//! id.
+
+use super::foxglove::{
+    Color, CubePrimitive, CylinderPrimitive, Duration, Pose, Quaternion, SceneEntity, SceneUpdate,
+    SpherePrimitive, Timestamp, Vector3,
+};
+use super::{BlockPose, RecordError, SceneFrame};
+
+/// Topic of the 3D scene.
+pub const SCENE_TOPIC: &str = "/scene";
+/// Frame id of every entity: the world frame itself (no transforms needed).
+pub const WORLD_FRAME: &str = "world";
+/// Entity id of the arm.
+pub const ARM_ENTITY: &str = "arm";
+/// Entity id of the tip marker.
+pub const TIP_ENTITY: &str = "tip";
+/// Entity id of the target marker.
+pub const TARGET_ENTITY: &str = "target";
+/// Entity id of the pushed block.
+pub const BLOCK_ENTITY: &str = "block";
+/// Entity id of the floor.
+pub const FLOOR_ENTITY: &str = "floor";
+
+const ARM_COLOR: Color = rgba(1.0, 0.55, 0.1, 1.0);
+const TIP_COLOR: Color = rgba(0.9, 0.1, 0.1, 1.0);
+const TARGET_COLOR: Color = rgba(0.1, 0.75, 0.2, 0.8);
+const BLOCK_COLOR: Color = rgba(0.15, 0.35, 0.9, 1.0);
+const FLOOR_COLOR: Color = rgba(0.85, 0.85, 0.85, 1.0);
+
+/// Tip marker diameter as a multiple of the arm radius (just wider than
+/// the arm, so it shows without hiding the last segment).
+const TIP_DIAMETER_PER_RADIUS: f64 = 2.6;
+/// Target marker diameter.
+const TARGET_DIAMETER_M: f64 = 0.015;
+/// Floor slab thickness; its top face is the floor plane z = 0.
+const FLOOR_THICKNESS_M: f64 = 0.001;
+/// Smallest floor side; it grows to 4 arm lengths for long arms.
+const FLOOR_MIN_SIDE_M: f64 = 1.0;
+
+const fn rgba(r: f64, g: f64, b: f64, a: f64) -> Color {
+    Color { r, g, b, a }
+}
+
+/// Rejects frames that cannot be drawn or would not survive JSON (NaN).
+pub(crate) fn check_frame(frame: &SceneFrame) -> Result<(), RecordError> {
+    let bad = |what: &str| Err(RecordError::InvalidStep(what.to_string()));
+    if !frame.time_s.is_finite() || frame.time_s < 0.0 {
+        return bad(&format!(
+            "time {} s is not a finite time >= 0",
+            frame.time_s
+        ));
+    }
+    if frame.arm_points_m.len() < 2 {
+        return bad("the arm polyline needs at least 2 points");
+    }
+    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    if !frame.arm_points_m.iter().all(|p| finite(p)) {
+        return bad("an arm point is not finite");
+    }
+    if !(frame.arm_radius_m.is_finite() && frame.arm_radius_m > 0.0) {
+        return bad("the arm radius must be finite and > 0");
+    }
+    if !finite(&frame.tip_m) || !finite(&frame.target_m) {
+        return bad("tip or target is not finite");
+    }
+    if let Some(b) = &frame.block {
+        let norm = b.quat_wxyz.iter().map(|q| q * q).sum::<f64>().sqrt();
+        if !(finite(&b.pos_m) && norm.is_finite() && norm > 0.0) {
+            return bad("block pose is not finite");
+        }
+        if !(b.edge_m.is_finite() && b.edge_m > 0.0) {
+            return bad("block edge must be finite and > 0");
+        }
+    }
+    Ok(())
+}
+
+/// The `SceneUpdate` of one frame, stamped `stamp` (file time).
+pub(crate) fn scene_update(frame: &SceneFrame, stamp: Timestamp) -> SceneUpdate {
+    let entity = |id: &str| SceneEntity {
+        timestamp: stamp,
+        frame_id: WORLD_FRAME.to_string(),
+        id: id.to_string(),
+        lifetime: Duration::default(),
+        frame_locked: false,
+        metadata: Vec::new(),
+        arrows: Vec::new(),
+        cubes: Vec::new(),
+        spheres: Vec::new(),
+        cylinders: Vec::new(),
+        lines: Vec::new(),
+        triangles: Vec::new(),
+        texts: Vec::new(),
+        models: Vec::new(),
+    };
+    let d = 2.0 * frame.arm_radius_m;
+
+    let mut arm = entity(ARM_ENTITY);
+    arm.cylinders = frame
+        .arm_points_m
+        .windows(2)
+        .map(|w| segment_cylinder(w[0], w[1], d))
+        .collect();
+    arm.spheres = frame
+        .arm_points_m
+        .iter()
+        .map(|&p| sphere(p, d, ARM_COLOR))
+        .collect();
+
+    let mut tip = entity(TIP_ENTITY);
+    tip.spheres = vec![sphere(
+        frame.tip_m,
+        TIP_DIAMETER_PER_RADIUS * frame.arm_radius_m,
+        TIP_COLOR,
+    )];
+    let mut target = entity(TARGET_ENTITY);
+    target.spheres = vec![sphere(frame.target_m, TARGET_DIAMETER_M, TARGET_COLOR)];
+
+    let mut entities = vec![arm, tip, target];
+    if let Some(b) = &frame.block {
+        let mut block = entity(BLOCK_ENTITY);
+        block.cubes = vec![block_cube(b)];
+        entities.push(block);
+    }
+    if frame.floor {
+        let mut floor = entity(FLOOR_ENTITY);
+        floor.cubes = vec![floor_cube(frame)];
+        entities.push(floor);
+    }
+    SceneUpdate {
+        deletions: Vec::new(),
+        entities,
+    }
+}
+
+/// Decodes a `SceneUpdate` we wrote back into a frame (time left at 0; the
+/// reader takes it from `/state`).
+pub(crate) fn decode_scene(update: &SceneUpdate) -> Result<SceneFrame, String> {
+    let find = |id: &str| update.entities.iter().find(|e| e.id == id);
+    let arm = find(ARM_ENTITY).ok_or("no `arm` entity")?;
+    if arm.spheres.len() < 2 {
+        return Err(format!(
+            "`arm` has {} spheres, needs at least 2",
+            arm.spheres.len()
+        ));
+    }
+    let arm_points_m = arm
+        .spheres
+        .iter()
+        .map(|s| s.pose.position.to_array())
+        .collect();
+    let arm_radius_m = arm.spheres[0].size.x / 2.0;
+    let point_of = |id: &str| -> Result<[f64; 3], String> {
+        let e = find(id).ok_or_else(|| format!("no `{id}` entity"))?;
+        let s = e
+            .spheres
+            .first()
+            .ok_or_else(|| format!("`{id}` has no sphere"))?;
+        Ok(s.pose.position.to_array())
+    };
+    let block = match find(BLOCK_ENTITY) {
+        None => None,
+        Some(e) => {
+            let c = e.cubes.first().ok_or("`block` has no cube")?;
+            let q = c.pose.orientation;
+            Some(BlockPose {
+                pos_m: c.pose.position.to_array(),
+                quat_wxyz: [q.w, q.x, q.y, q.z],
+                edge_m: c.size.x,
+            })
+        }
+    };
+    Ok(SceneFrame {
+        time_s: 0.0,
+        arm_points_m,
+        arm_radius_m,
+        tip_m: point_of(TIP_ENTITY)?,
+        target_m: point_of(TARGET_ENTITY)?,
+        block,
+        floor: find(FLOOR_ENTITY).is_some(),
+    })
+}
+
+fn sphere(p: [f64; 3], diameter: f64, color: Color) -> SpherePrimitive {
+    SpherePrimitive {
+        pose: Pose {
+            position: Vector3::from_array(p),
+            orientation: Quaternion::IDENTITY,
+        },
+        size: Vector3 {
+            x: diameter,
+            y: diameter,
+            z: diameter,
+        },
+        color,
+    }
+}
+
+/// A cylinder of diameter `d` from `a` to `b` (local z along `b - a`).
+fn segment_cylinder(a: [f64; 3], b: [f64; 3], d: f64) -> CylinderPrimitive {
+    let v = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let len = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    let orientation = if len > 0.0 {
+        z_to(v.map(|c| c / len))
+    } else {
+        Quaternion::IDENTITY
+    };
+    CylinderPrimitive {
+        pose: Pose {
+            position: Vector3::from_array([
+                (a[0] + b[0]) / 2.0,
+                (a[1] + b[1]) / 2.0,
+                (a[2] + b[2]) / 2.0,
+            ]),
+            orientation,
+        },
+        size: Vector3 { x: d, y: d, z: len },
+        bottom_scale: 1.0,
+        top_scale: 1.0,
+        color: ARM_COLOR,
+    }
+}
+
+/// The shortest rotation taking +z onto the unit vector `u`.
+pub(crate) fn z_to(u: [f64; 3]) -> Quaternion {
+    // q = (1 + z.u, z x u) normalised; z x u = (-u_y, u_x, 0).
+    let w = 1.0 + u[2];
+    if w < 1e-12 {
+        // u = -z (a hanging arm): half turn about x.
+        return Quaternion {
+            x: 1.0,
+            y: 0.0,
+            z: 0.0,
+            w: 0.0,
+        };
+    }
+    let (x, y) = (-u[1], u[0]);
+    let n = (w * w + x * x + y * y).sqrt();
+    Quaternion {
+        x: x / n,
+        y: y / n,
+        z: 0.0,
+        w: w / n,
+    }
+}
+
+fn block_cube(b: &BlockPose) -> CubePrimitive {
+    let [w, x, y, z] = b.quat_wxyz;
+    CubePrimitive {
+        pose: Pose {
+            position: Vector3::from_array(b.pos_m),
+            orientation: Quaternion { x, y, z, w },
+        },
+        size: Vector3 {
+            x: b.edge_m,
+            y: b.edge_m,
+            z: b.edge_m,
+        },
+        color: BLOCK_COLOR,
+    }
+}
+
+/// A slab under the arm's base, large enough for the arm's reach.
+fn floor_cube(frame: &SceneFrame) -> CubePrimitive {
+    let length: f64 = frame
+        .arm_points_m
+        .windows(2)
+        .map(|w| {
+            let d = [w[1][0] - w[0][0], w[1][1] - w[0][1], w[1][2] - w[0][2]];
+            (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+        })
+        .sum();
+    let side = FLOOR_MIN_SIDE_M.max(4.0 * length);
+    let base = frame.arm_points_m[0];
+    CubePrimitive {
+        pose: Pose {
+            position: Vector3 {
+                x: base[0],
+                y: base[1],
+                z: -FLOOR_THICKNESS_M / 2.0,
+            },
+            orientation: Quaternion::IDENTITY,
+        },
+        size: Vector3 {
+            x: side,
+            y: side,
+            z: FLOOR_THICKNESS_M,
+        },
+        color: FLOOR_COLOR,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rotate_z(q: Quaternion) -> [f64; 3] {
+        // Third column of the rotation matrix of q.
+        let Quaternion { x, y, z, w } = q;
+        [
+            2.0 * (x * z + w * y),
+            2.0 * (y * z - w * x),
+            1.0 - 2.0 * (x * x + y * y),
+        ]
+    }
+
+    #[test]
+    fn z_to_maps_z_onto_direction() {
+        for u in [
+            [0.0, 0.0, 1.0],
+            [0.0, 0.0, -1.0],
+            [0.0, 1.0, 0.0],
+            [0.6, 0.0, -0.8],
+            [0.0, -0.6, -0.8],
+        ] {
+            let r = rotate_z(z_to(u));
+            for k in 0..3 {
+                assert!((r[k] - u[k]).abs() < 1e-12, "{u:?} -> {r:?}");
+            }
+        }
+    }
+}

@@ -1,0 +1,161 @@
+//! The `/state` topic: one JSON message per step with the numbers of a
+//! [`StateRecord`], and the JSON Schema describing it.
+//!
+//! Observation fields are an object keyed by name (so Foxglove plots can
+//! address `/state.observation.tip_m[0]`) plus `observation_names` giving
+//! their layout order, which a JSON object does not keep. The schema lists
+//! the actual field names, so it is built when the first step arrives.
+
+use super::foxglove::Timestamp;
+use super::{RecordError, StateRecord};
+use serde::{Deserialize, Serialize};
+use serde_json::json;
+use std::collections::{BTreeMap, BTreeSet};
+
+/// Topic of the per-step numbers.
+pub const STATE_TOPIC: &str = "/state";
+/// Schema name of [`STATE_TOPIC`].
+pub const STATE_SCHEMA_NAME: &str = "complexity_curriculum.State";
+
+/// The JSON form of one step on `/state`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct StateMessage {
+    pub timestamp: Timestamp,
+    pub task: String,
+    pub segments: usize,
+    pub episode: usize,
+    pub step: usize,
+    pub time_s: f64,
+    pub observation: BTreeMap<String, Vec<f64>>,
+    pub observation_names: Vec<String>,
+    pub action: Vec<f64>,
+    pub applied_torque_n_m: Vec<f64>,
+    pub reward: f64,
+    pub success: bool,
+}
+
+/// Rejects states JSON cannot carry (NaN, duplicate observation names).
+pub(crate) fn check_state(state: &StateRecord) -> Result<(), RecordError> {
+    let bad = |what: String| Err(RecordError::InvalidStep(what));
+    let mut seen = BTreeSet::new();
+    for (name, values) in &state.observation {
+        if name.is_empty() || !seen.insert(name.as_str()) {
+            return bad(format!("observation name `{name}` is empty or repeated"));
+        }
+        if !values.iter().all(|v| v.is_finite()) {
+            return bad(format!("observation `{name}` is not finite"));
+        }
+    }
+    if !state.action.iter().all(|v| v.is_finite()) {
+        return bad("action is not finite".into());
+    }
+    if !state.applied_torque_n_m.iter().all(|v| v.is_finite()) {
+        return bad("applied torque is not finite".into());
+    }
+    if !state.reward.is_finite() {
+        return bad(format!("reward {} is not finite", state.reward));
+    }
+    Ok(())
+}
+
+impl StateMessage {
+    /// The message of `state` at episode time `time_s`, stamped `stamp`.
+    pub fn new(state: &StateRecord, time_s: f64, stamp: Timestamp) -> StateMessage {
+        StateMessage {
+            timestamp: stamp,
+            task: state.task.clone(),
+            segments: state.segments,
+            episode: state.episode,
+            step: state.step,
+            time_s,
+            observation: state.observation.iter().cloned().collect(),
+            observation_names: state.observation.iter().map(|(n, _)| n.clone()).collect(),
+            action: state.action.clone(),
+            applied_torque_n_m: state.applied_torque_n_m.clone(),
+            reward: state.reward,
+            success: state.success,
+        }
+    }
+
+    /// Back to a record (observation in layout order) and the episode time.
+    pub fn into_record(mut self) -> Result<(StateRecord, f64), String> {
+        let mut observation = Vec::with_capacity(self.observation_names.len());
+        for name in &self.observation_names {
+            let values = self
+                .observation
+                .remove(name)
+                .ok_or_else(|| format!("observation `{name}` is listed but missing"))?;
+            observation.push((name.clone(), values));
+        }
+        if let Some(extra) = self.observation.keys().next() {
+            return Err(format!("observation `{extra}` is not in observation_names"));
+        }
+        let record = StateRecord {
+            task: self.task,
+            segments: self.segments,
+            episode: self.episode,
+            step: self.step,
+            observation,
+            action: self.action,
+            applied_torque_n_m: self.applied_torque_n_m,
+            reward: self.reward,
+            success: self.success,
+        };
+        Ok((record, self.time_s))
+    }
+}
+
+/// JSON Schema text of `/state` for a layout with these observation names.
+pub fn state_schema(observation_names: &[String]) -> String {
+    let numbers = json!({"type": "array", "items": {"type": "number"}});
+    let fields: serde_json::Map<String, serde_json::Value> = observation_names
+        .iter()
+        .map(|n| (n.clone(), numbers.clone()))
+        .collect();
+    let count = json!({"type": "integer", "minimum": 0});
+    let schema = json!({
+        "title": STATE_SCHEMA_NAME,
+        "description": "One control step of a soft-arm episode: observation, action, torques, reward",
+        "type": "object",
+        "properties": {
+            "timestamp": {
+                "type": "object",
+                "title": "time",
+                "properties": {
+                    "sec": {"type": "integer", "minimum": 0},
+                    "nsec": {"type": "integer", "minimum": 0, "maximum": 999_999_999}
+                },
+                "description": "File time of the step (episodes are laid end to end)"
+            },
+            "task": {"type": "string", "description": "planar_reach or block_push"},
+            "segments": described(&count, "Segments per actuator (N)"),
+            "episode": described(&count, "Episode index"),
+            "step": described(&count, "Step index within the episode"),
+            "time_s": {"type": "number", "description": "Simulation time within the episode, s"},
+            "observation": {
+                "type": "object",
+                "description": "Observation fields by name",
+                "properties": fields
+            },
+            "observation_names": {
+                "type": "array",
+                "items": {"type": "string"},
+                "description": "Observation field names in layout order"
+            },
+            "action": described(&numbers, "Policy action"),
+            "applied_torque_n_m": described(&numbers, "Applied actuator torques, N m"),
+            "reward": {"type": "number", "description": "Reward of the step"},
+            "success": {"type": "boolean", "description": "Task solved at this step"}
+        }
+    });
+    schema.to_string()
+}
+
+/// `base` with a `description` added.
+fn described(base: &serde_json::Value, description: &str) -> serde_json::Value {
+    let mut v = base.clone();
+    if let Some(map) = v.as_object_mut() {
+        map.insert("description".into(), description.into());
+    }
+    v
+}

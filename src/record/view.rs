@@ -1,0 +1,218 @@
+//! The 2D view a render uses: which world plane, projected to centimetres,
+//! and a fixed, equal-scale window that holds a whole episode.
+
+use super::{BlockPose, SceneFrame};
+use std::ops::Range;
+
+/// The plane of motion a task is seen in, looking along its normal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Plane {
+    /// planar_reach: world y to the right, world z up (so the hanging
+    /// arm's -z points down the image); seen from +x.
+    Yz,
+    /// block_push: world x to the right, world y up; seen from above (+z).
+    Xy,
+}
+
+impl Plane {
+    /// `block_push` (or any scene with a floor) is seen from above, the
+    /// rest in the reaching plane.
+    pub fn for_task(task: &str, floor: bool) -> Plane {
+        match task {
+            "block_push" => Plane::Xy,
+            "planar_reach" => Plane::Yz,
+            _ if floor => Plane::Xy,
+            _ => Plane::Yz,
+        }
+    }
+
+    /// Image coordinates (right, up) of a world point, in cm.
+    pub fn project(self, p: [f64; 3]) -> (f64, f64) {
+        match self {
+            Plane::Yz => (p[1] * 100.0, p[2] * 100.0),
+            Plane::Xy => (p[0] * 100.0, p[1] * 100.0),
+        }
+    }
+
+    /// Axis titles (horizontal, vertical).
+    pub fn axis_titles(self) -> (&'static str, &'static str) {
+        match self {
+            Plane::Yz => ("world y (cm)", "world z (cm)"),
+            Plane::Xy => ("world x (cm)", "world y (cm)"),
+        }
+    }
+}
+
+/// A window in plane coordinates (cm) with the same scale on both axes.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Window {
+    /// Horizontal range, cm.
+    pub x: Range<f64>,
+    /// Vertical range, cm.
+    pub y: Range<f64>,
+}
+
+impl Window {
+    /// Centimetres per pixel for a plot area `px` wide.
+    pub fn cm_per_px(&self, width_px: u32) -> f64 {
+        (self.x.end - self.x.start) / f64::from(width_px.max(1))
+    }
+}
+
+/// Extra room around the episode's extent, as a fraction and at least 2 cm.
+const MARGIN_FRACTION: f64 = 0.08;
+const MARGIN_MIN_CM: f64 = 2.0;
+
+/// The smallest window of aspect `plot_px` (w, h) holding every arm point,
+/// tip, target and block corner of `frames`, plus a margin.
+pub(crate) fn fit_window(plane: Plane, frames: &[SceneFrame], plot_px: (u32, u32)) -> Window {
+    let mut lo = (f64::INFINITY, f64::INFINITY);
+    let mut hi = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+    let mut add = |(u, v): (f64, f64)| {
+        lo = (lo.0.min(u), lo.1.min(v));
+        hi = (hi.0.max(u), hi.1.max(v));
+    };
+    for f in frames {
+        let r_cm = f.arm_radius_m * 100.0;
+        for &p in &f.arm_points_m {
+            let (u, v) = plane.project(p);
+            add((u - r_cm, v - r_cm));
+            add((u + r_cm, v + r_cm));
+        }
+        add(plane.project(f.tip_m));
+        add(plane.project(f.target_m));
+        if let Some(b) = &f.block {
+            block_outline(plane, b).into_iter().for_each(&mut add);
+        }
+    }
+    if !(lo.0.is_finite() && hi.0.is_finite()) {
+        lo = (-10.0, -10.0);
+        hi = (10.0, 10.0);
+    }
+    let (w_px, h_px) = (f64::from(plot_px.0.max(1)), f64::from(plot_px.1.max(1)));
+    let margin = |span: f64| (span * MARGIN_FRACTION).max(MARGIN_MIN_CM);
+    let span_x = hi.0 - lo.0;
+    let span_y = hi.1 - lo.1;
+    let span_x = span_x + 2.0 * margin(span_x);
+    let span_y = span_y + 2.0 * margin(span_y);
+    let scale = (span_x / w_px).max(span_y / h_px);
+    let (cx, cy) = ((lo.0 + hi.0) / 2.0, (lo.1 + hi.1) / 2.0);
+    let (hx, hy) = (scale * w_px / 2.0, scale * h_px / 2.0);
+    Window {
+        x: cx - hx..cx + hx,
+        y: cy - hy..cy + hy,
+    }
+}
+
+/// Outline of the block seen in `plane`: convex hull of its projected
+/// corners (a rotated square when it sits flat), in cm.
+pub(crate) fn block_outline(plane: Plane, b: &BlockPose) -> Vec<(f64, f64)> {
+    let [w, x, y, z] = b.quat_wxyz;
+    let n = (w * w + x * x + y * y + z * z).sqrt();
+    let (w, x, y, z) = if n > 0.0 {
+        (w / n, x / n, y / n, z / n)
+    } else {
+        (1.0, 0.0, 0.0, 0.0)
+    };
+    let rot = [
+        [
+            1.0 - 2.0 * (y * y + z * z),
+            2.0 * (x * y - w * z),
+            2.0 * (x * z + w * y),
+        ],
+        [
+            2.0 * (x * y + w * z),
+            1.0 - 2.0 * (x * x + z * z),
+            2.0 * (y * z - w * x),
+        ],
+        [
+            2.0 * (x * z - w * y),
+            2.0 * (y * z + w * x),
+            1.0 - 2.0 * (x * x + y * y),
+        ],
+    ];
+    let h = b.edge_m / 2.0;
+    let mut corners = Vec::with_capacity(8);
+    for sx in [-h, h] {
+        for sy in [-h, h] {
+            for sz in [-h, h] {
+                let local = [sx, sy, sz];
+                let world: [f64; 3] = std::array::from_fn(|i| {
+                    b.pos_m[i] + (0..3).map(|j| rot[i][j] * local[j]).sum::<f64>()
+                });
+                corners.push(plane.project(world));
+            }
+        }
+    }
+    convex_hull(corners)
+}
+
+/// Andrew's monotone chain; counter-clockwise, no repeated first point.
+fn convex_hull(mut pts: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    pts.dedup();
+    if pts.len() < 3 {
+        return pts;
+    }
+    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| {
+        (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0)
+    };
+    let mut hull: Vec<(f64, f64)> = Vec::with_capacity(2 * pts.len());
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &(f64, f64)>> = if pass == 0 {
+            Box::new(pts.iter())
+        } else {
+            Box::new(pts.iter().rev())
+        };
+        for &p in iter {
+            while hull.len() >= start + 2
+                && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 1e-12
+            {
+                hull.pop();
+            }
+            hull.push(p);
+        }
+        hull.pop();
+    }
+    hull
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn flat_block_turned_45_degrees_is_a_diamond() {
+        let half = std::f64::consts::FRAC_PI_8;
+        let b = BlockPose {
+            pos_m: [0.0, 0.0, 0.005],
+            quat_wxyz: [half.cos(), 0.0, 0.0, half.sin()],
+            edge_m: 0.01,
+        };
+        let hull = block_outline(Plane::Xy, &b);
+        assert_eq!(hull.len(), 4, "{hull:?}");
+        let r = 0.5 * 2f64.sqrt();
+        for (u, v) in hull {
+            assert!(((u * u + v * v).sqrt() - r).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn window_is_equal_scale_and_holds_points() {
+        let f = SceneFrame {
+            time_s: 0.0,
+            arm_points_m: vec![[0.0, 0.0, 0.0], [0.0, 0.1, -0.4]],
+            arm_radius_m: 0.005,
+            tip_m: [0.0, 0.1, -0.4],
+            target_m: [0.0, -0.2, -0.3],
+            block: None,
+            floor: false,
+        };
+        let w = fit_window(Plane::Yz, &[f], (500, 400));
+        let sx = (w.x.end - w.x.start) / 500.0;
+        let sy = (w.y.end - w.y.start) / 400.0;
+        assert!((sx - sy).abs() < 1e-12);
+        assert!(w.x.start < -20.0 && w.x.end > 10.0 && w.y.start < -40.0 && w.y.end > 0.0);
+    }
+}
