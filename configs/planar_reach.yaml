@@ -13,8 +13,9 @@ arm:
   max_bend_rad: 2.86             # bend of one free actuator at full torque, rad
 
 physics:
-  physics_dt_s: 0.001            # physics step, s; must divide env.action_time_s
-  integrator: euler              # euler | implicit | rk4
+  physics_dt_s: auto             # physics step, s (a divisor of env.action_time_s), or auto: the
+                                 # largest faithful step measured per N (fidelity --sweep)
+  integrator: auto               # euler | implicit | rk4, or auto (measured per N)
   solver_iterations: 100         # constraint solver iterations per step
   solver_tolerance: 1.0e-8       # constraint solver tolerance
 

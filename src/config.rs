@@ -77,14 +77,53 @@ impl From<ArmError> for ConfigError {
     }
 }
 
+/// The word `auto` in a config file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AutoWord {
+    /// Let the framework choose (per N).
+    Auto,
+}
+
+/// A setting that is either `auto` (chosen per N from the measured table in
+/// [`crate::fidelity::default_physics`]) or a fixed value.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Auto<T> {
+    /// `auto`.
+    Auto(AutoWord),
+    /// A fixed value.
+    Fixed(T),
+}
+
+impl<T: Copy> Auto<T> {
+    /// The fixed value, or `default` for `auto`.
+    pub fn or(self, default: T) -> T {
+        match self {
+            Auto::Auto(_) => default,
+            Auto::Fixed(v) => v,
+        }
+    }
+}
+
+/// The physics step and integrator a scene at some N actually uses.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ResolvedPhysics {
+    /// Physics step, s.
+    pub physics_dt_s: f64,
+    /// Integrator.
+    pub integrator: Integrator,
+}
+
 /// Physics stepping of every scene.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PhysicsConfig {
-    /// Physics time step, s; must divide `env.action_time_s`.
-    pub physics_dt_s: f64,
-    /// Integrator: euler, implicit or rk4.
-    pub integrator: Integrator,
+    /// Physics time step, s (must divide `env.action_time_s`), or `auto`: the
+    /// largest faithful step measured for the task at each N.
+    pub physics_dt_s: Auto<f64>,
+    /// Integrator (euler, implicit, rk4) or `auto` (the measured choice).
+    pub integrator: Auto<Integrator>,
     /// Constraint solver iterations per step.
     pub solver_iterations: usize,
     /// Constraint solver tolerance.
@@ -156,6 +195,25 @@ fn parse_value(text: &str, origin: &str) -> Result<serde_yaml::Value, ConfigErro
         origin: origin.into(),
         message: e.to_string(),
     })
+}
+
+fn check_dt(dt: f64, action_time_s: f64) -> Result<(), ConfigError> {
+    if !(dt > 0.0 && dt <= action_time_s) {
+        return Err(out_of_range(
+            "physics.physics_dt_s",
+            dt,
+            format!("0 < x <= env.action_time_s ({action_time_s}), or auto"),
+        ));
+    }
+    let ratio = action_time_s / dt;
+    if (ratio - ratio.round()).abs() > 1e-6 * ratio {
+        return Err(out_of_range(
+            "physics.physics_dt_s",
+            dt,
+            format!("a divisor of env.action_time_s ({action_time_s}), or auto"),
+        ));
+    }
+    Ok(())
 }
 
 fn out_of_range(field: &str, value: impl ToString, allowed: impl ToString) -> ConfigError {
@@ -253,20 +311,8 @@ impl Config {
                 "0 < x <= 1",
             ));
         }
-        if !(p.physics_dt_s > 0.0 && p.physics_dt_s <= e.action_time_s) {
-            return Err(out_of_range(
-                "physics.physics_dt_s",
-                p.physics_dt_s,
-                format!("0 < x <= env.action_time_s ({})", e.action_time_s),
-            ));
-        }
-        let ratio = e.action_time_s / p.physics_dt_s;
-        if (ratio - ratio.round()).abs() > 1e-6 * ratio {
-            return Err(out_of_range(
-                "physics.physics_dt_s",
-                p.physics_dt_s,
-                format!("a divisor of env.action_time_s ({})", e.action_time_s),
-            ));
+        if let Auto::Fixed(dt) = p.physics_dt_s {
+            check_dt(dt, e.action_time_s)?;
         }
         if !(1..=10_000).contains(&p.solver_iterations) {
             return Err(out_of_range(
@@ -320,18 +366,35 @@ impl Config {
         Ok(())
     }
 
-    /// Physics steps per action.
-    pub fn substeps(&self) -> usize {
-        (self.env.action_time_s / self.physics.physics_dt_s).round() as usize
+    /// The physics step and integrator at `segments`: fixed values as
+    /// given, `auto` from the measured table. An automatic step that does not
+    /// divide the action time falls back to the largest divisor below it.
+    pub fn physics_for(&self, segments: usize) -> ResolvedPhysics {
+        let auto = crate::fidelity::default_physics(self.task, segments);
+        let mut dt = self.physics.physics_dt_s.or(auto.physics_dt_s);
+        if matches!(self.physics.physics_dt_s, Auto::Auto(_)) {
+            let ratio = (self.env.action_time_s / dt).ceil().max(1.0);
+            dt = self.env.action_time_s / ratio;
+        }
+        ResolvedPhysics {
+            physics_dt_s: dt,
+            integrator: self.physics.integrator.or(auto.integrator),
+        }
     }
 
-    /// What the scene writer needs.
-    pub fn scene_params(&self) -> SceneParams {
+    /// Physics steps per action at `segments`.
+    pub fn substeps(&self, segments: usize) -> usize {
+        (self.env.action_time_s / self.physics_for(segments).physics_dt_s).round() as usize
+    }
+
+    /// What the scene writer needs at `segments`.
+    pub fn scene_params(&self, segments: usize) -> SceneParams {
+        let physics = self.physics_for(segments);
         SceneParams {
             arm: self.arm.clone(),
             physics: PhysicsOptions {
-                timestep_s: self.physics.physics_dt_s,
-                integrator: self.physics.integrator,
+                timestep_s: physics.physics_dt_s,
+                integrator: physics.integrator,
                 disable_contacts: false,
                 solver_iterations: self.physics.solver_iterations,
                 solver_tolerance: self.physics.solver_tolerance,

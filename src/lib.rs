@@ -7,6 +7,7 @@ pub mod commands;
 pub mod config;
 pub mod env;
 pub mod error;
+pub mod fidelity;
 pub mod fsutil;
 #[allow(unsafe_code)]
 pub mod mujoco;

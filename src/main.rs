@@ -6,6 +6,7 @@ use complexity_curriculum::arm::MAX_SEGMENTS;
 use complexity_curriculum::commands::bench_env::bench_env;
 use complexity_curriculum::commands::mjcf::{write_mjcf, COMMITTED_SEGMENTS};
 use complexity_curriculum::config::Config;
+use complexity_curriculum::mujoco::Integrator;
 use complexity_curriculum::task::TaskKind;
 use complexity_curriculum::Result;
 use std::path::PathBuf;
@@ -66,6 +67,27 @@ enum Command {
         #[arg(long)]
         config: Option<PathBuf>,
     },
+    /// Error of a physics step against the same scene at 0.1 ms (JSON line).
+    Fidelity {
+        /// Task.
+        #[arg(long, value_enum)]
+        task: TaskKind,
+        /// Segments per actuator.
+        #[arg(long, value_parser = segments_arg())]
+        segments: usize,
+        /// Physics step to judge, s (must divide the action time).
+        #[arg(long)]
+        dt: f64,
+        /// Integrator (the config's when omitted).
+        #[arg(long, value_enum)]
+        integrator: Option<Integrator>,
+        /// Seed of the random action sequence.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Config file (task defaults otherwise).
+        #[arg(long)]
+        config: Option<PathBuf>,
+    },
 }
 
 fn load_config(task: TaskKind, path: Option<&PathBuf>) -> Result<Config> {
@@ -92,6 +114,33 @@ fn run(cli: Cli) -> Result<()> {
                     println!("wrote {}", path.display());
                 }
             }
+            Ok(())
+        }
+        Command::Fidelity {
+            task,
+            segments,
+            dt,
+            integrator,
+            seed,
+            config,
+        } => {
+            let config = load_config(task, config.as_ref())?;
+            let integrator = integrator.unwrap_or(config.physics_for(segments).integrator);
+            let r = complexity_curriculum::fidelity::measure(&config, segments, dt, integrator, seed)?;
+            println!(
+                "{} N={} dt {} s {}: backbone RMS {:.4} mm, max {:.4} mm{} -> {}",
+                r.task,
+                r.segments,
+                r.physics_dt_s,
+                r.integrator,
+                r.backbone_rms_mm,
+                r.backbone_max_mm,
+                r.block_rms_mm
+                    .map(|b| format!("; block RMS {b:.4} mm, max {:.4} mm, travel {:.1} mm", r.block_max_mm.unwrap_or(0.0), r.block_travel_mm.unwrap_or(0.0)))
+                    .unwrap_or_default(),
+                if r.faithful { "faithful" } else { "NOT faithful" }
+            );
+            println!("{}", serde_json::to_string(&r).map_err(|e| complexity_curriculum::Error::Usage(e.to_string()))?);
             Ok(())
         }
         Command::BenchEnv {

@@ -14,7 +14,7 @@ pub fn scene_file_name(task: TaskKind, segments: usize) -> String {
 
 /// The MJCF text of a task at N under `config`.
 pub fn scene_xml(config: &Config, segments: usize) -> Result<String> {
-    let scene = task_scene(config.task, segments, &config.scene_params())?;
+    let scene = task_scene(config.task, segments, &config.scene_params(segments))?;
     Ok(write_scene(&scene)?)
 }
 

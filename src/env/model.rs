@@ -124,7 +124,7 @@ impl EnvModel {
             .map(|a| model.actuator(&format!("act{a}")).map(|id| id.index()))
             .collect::<std::result::Result<Vec<_>, _>>()?;
         let max_torque_n_m = config.arm.max_torque_n_m();
-        let dt = config.physics.physics_dt_s;
+        let dt = config.physics_for(segments).physics_dt_s;
 
         let mut data = Data::new(model.clone())?;
         data.forward()?;
@@ -147,7 +147,7 @@ impl EnvModel {
             base_body: model.body("base")?,
             arm_bodies,
             max_torque_n_m,
-            substeps: config.substeps(),
+            substeps: config.substeps(segments),
             torque_step_n_m: config.env.torque_rate_per_s * max_torque_n_m * dt,
             settled,
             config: config.clone(),

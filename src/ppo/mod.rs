@@ -10,6 +10,7 @@ mod adam;
 mod buffer;
 mod checkpoint;
 mod config;
+mod fused;
 mod init;
 mod learner;
 mod normalize;
@@ -19,19 +20,18 @@ mod tanh;
 mod threads;
 
 #[cfg(test)]
-mod scratch;
-#[cfg(test)]
 mod smoke;
 
 pub use adam::{clip_grad_norm, Adam};
 pub use buffer::RolloutBuffer;
 pub use checkpoint::{read_info, CheckpointInfo, CheckpointMeta};
 pub use config::PpoConfig;
+pub use fused::{bias_add, bias_tanh};
 pub use init::orthogonal;
 pub use learner::{ActOutput, Learner, UpdateStats};
 pub use normalize::{RewardScaler, RunningMeanStd};
 pub use policy::{Linear, Mlp, Policy};
-pub use tanh::{fast_tanh, tanh_f32};
+pub use tanh::{exp_f32, fast_tanh, tanh_f32};
 pub use threads::init_threads;
 
 use std::path::PathBuf;

@@ -3,9 +3,9 @@
 //! separate critic MLP; tanh hidden activations; orthogonal init.
 
 use super::config::PpoConfig;
+use super::fused::{bias_add, bias_tanh};
 use super::init::orthogonal;
 use super::random::{rng_for, INIT_STREAM};
-use super::tanh::fast_tanh;
 use candle_core::{DType, Device, Result, Tensor, Var};
 use rand_chacha::ChaCha8Rng;
 
@@ -35,7 +35,8 @@ impl Linear {
         })
     }
 
-    fn forward(&self, x: &Tensor, track: bool) -> Result<Tensor> {
+    /// `act(x W^T + b)` with tanh or identity; `track` records the graph.
+    fn forward(&self, x: &Tensor, tanh: bool, track: bool) -> Result<Tensor> {
         let (w, b) = if track {
             (
                 self.weight.as_tensor().clone(),
@@ -47,7 +48,12 @@ impl Linear {
                 self.bias.as_detached_tensor(),
             )
         };
-        x.matmul(&w.t()?)?.broadcast_add(&b)
+        let z = x.matmul(&w.t()?)?;
+        if tanh {
+            bias_tanh(&z, &b)
+        } else {
+            bias_add(&z, &b)
+        }
     }
 }
 
@@ -86,10 +92,7 @@ impl Mlp {
         let mut h = x.clone();
         let last = self.layers.len().saturating_sub(1);
         for (i, layer) in self.layers.iter().enumerate() {
-            h = layer.forward(&h, track)?;
-            if i < last {
-                h = fast_tanh(&h)?;
-            }
+            h = layer.forward(&h, i < last, track)?;
         }
         Ok(h)
     }

@@ -14,9 +14,11 @@
 //! A formula built from candle tensor ops would not do: it costs 4-5 passes
 //! and its backward computes `0 * inf = NaN` once `exp` overflows (|x| > 44).
 //! So this is a candle `CustomOp1` whose backward is a second fused op,
-//! `grad * (1 - y^2)` from the saved output `y`: one pass each way.
+//! `grad * (1 - y^2)` from the saved output `y`: one pass each way. The
+//! networks use the same math fused with the bias add (`fused.rs`).
 
-use candle_core::{CpuStorage, CustomOp1, CustomOp2, Layout, Result, Shape, Tensor};
+use super::fused::{f32_slice, TanhGrad};
+use candle_core::{CpuStorage, CustomOp1, Layout, Result, Shape, Tensor};
 
 /// `exp(x)` for f32 without libm: Cody-Waite range reduction and Cephes'
 /// degree-5 polynomial (about 1 ulp), branch-free so that loops over
@@ -25,8 +27,11 @@ use candle_core::{CpuStorage, CustomOp1, CustomOp2, Layout, Result, Shape, Tenso
 #[inline(always)]
 pub fn exp_f32(x: f32) -> f32 {
     let x = x.clamp(-87.0, 88.0);
-    // n = round(x / ln 2) by the 1.5 * 2^23 trick (pure SSE2 arithmetic).
-    let n = (x * std::f32::consts::LOG2_E + 12_582_912.0) - 12_582_912.0;
+    // n = round(x / ln 2) by the 1.5 * 2^23 trick: adding the constant
+    // leaves n in the low mantissa bits (no float-to-int conversion, which
+    // would block vectorization).
+    let shifted = x * std::f32::consts::LOG2_E + 12_582_912.0;
+    let n = shifted - 12_582_912.0;
     let r = x - n * 0.693_359_4 - n * -2.121_944_4e-4;
     let mut p = 1.987_569_1e-4;
     p = p * r + 1.398_199_9e-3;
@@ -36,7 +41,11 @@ pub fn exp_f32(x: f32) -> f32 {
     p = p * r + 5.000_000_1e-1;
     let e = p * r * r + r + 1.0;
     // 2^n through the exponent bits; n + 127 lies in [1, 254].
-    e * f32::from_bits(((n as i32 + 127) as u32) << 23)
+    let biased = shifted
+        .to_bits()
+        .wrapping_sub(0x4B40_0000)
+        .wrapping_add(127);
+    e * f32::from_bits(biased << 23)
 }
 
 /// tanh of one f32 from one `exp`; within a few ulp of the exact value.
@@ -61,17 +70,6 @@ pub fn fast_tanh(x: &Tensor) -> Result<Tensor> {
     x.contiguous()?.apply_op1(FastTanh)
 }
 
-/// The contiguous f32 slice a custom op works on, or an error naming the op.
-fn f32_slice<'a>(op: &str, storage: &'a CpuStorage, layout: &Layout) -> Result<&'a [f32]> {
-    let CpuStorage::F32(data) = storage else {
-        candle_core::bail!("{op}: only f32 tensors are supported");
-    };
-    match layout.contiguous_offsets() {
-        Some((start, end)) => Ok(&data[start..end]),
-        None => candle_core::bail!("{op}: input must be contiguous"),
-    }
-}
-
 /// Forward op: `y = tanh(x)`.
 struct FastTanh;
 
@@ -91,40 +89,6 @@ impl CustomOp1 for FastTanh {
             .contiguous()?
             .apply_op2_no_bwd(&grad_res.contiguous()?, &TanhGrad)?;
         Ok(Some(grad))
-    }
-}
-
-/// Backward op: `(y, g) -> g * (1 - y^2)`.
-struct TanhGrad;
-
-impl CustomOp2 for TanhGrad {
-    fn name(&self) -> &'static str {
-        "fast-tanh-grad"
-    }
-
-    fn cpu_fwd(
-        &self,
-        s1: &CpuStorage,
-        l1: &Layout,
-        s2: &CpuStorage,
-        l2: &Layout,
-    ) -> Result<(CpuStorage, Shape)> {
-        if l1.shape() != l2.shape() {
-            candle_core::bail!(
-                "{}: shapes differ ({:?} vs {:?})",
-                self.name(),
-                l1.shape(),
-                l2.shape()
-            );
-        }
-        let ys = f32_slice(self.name(), s1, l1)?;
-        let gs = f32_slice(self.name(), s2, l2)?;
-        let out: Vec<f32> = ys
-            .iter()
-            .zip(gs)
-            .map(|(&y, &g)| g * (1.0 - y * y))
-            .collect();
-        Ok((CpuStorage::F32(out), l1.shape().clone()))
     }
 }
 
@@ -163,7 +127,10 @@ mod tests {
             let x = i as f32 * 0.01;
             let exact = (x as f64).exp();
             let got = exp_f32(x) as f64;
-            assert!((got - exact).abs() <= 3.0 * f32::EPSILON as f64 * exact, "exp({x}) = {got}");
+            assert!(
+                (got - exact).abs() <= 3.0 * f32::EPSILON as f64 * exact,
+                "exp({x}) = {got}"
+            );
         }
         assert_eq!(exp_f32(0.0), 1.0);
         assert!(exp_f32(1e9).is_finite() && exp_f32(-1e9) > 0.0);
