@@ -26,3 +26,38 @@ env:
   settle_time_s: 0.5             # zero-action settling of the rest state, s (once per model)
   gravity_factor: 1.0            # fraction of 9.81 m/s^2 (holds the block on the floor)
   block_start_noise_m: 0.003     # uniform +-3 mm on each coordinate of the block's start, m
+
+# PPO (CleanRL's ppo_continuous_action names and details).
+ppo:
+  num_envs: 16                   # parallel environments per rollout
+  num_steps: 128                 # rollout length per env between updates (env steps)
+  num_minibatches: 4             # minibatches per epoch (batch 2048 -> 512 each)
+  update_epochs: 10              # passes over the rollout per update
+  learning_rate: 3.0e-4          # Adam step size at the start
+  anneal_lr: true                # decay the step size linearly to 0
+  gamma: 0.99                    # discount per env step
+  gae_lambda: 0.95               # GAE lambda
+  norm_adv: true                 # normalize advantages per minibatch
+  clip_coef: 0.2                 # surrogate clipping range
+  clip_vloss: true               # clip the value change as well
+  ent_coef: 0.0                  # entropy bonus weight
+  vf_coef: 0.5                   # value loss weight
+  max_grad_norm: 0.5             # global gradient-norm clip
+  target_kl: null                # stop an update early above this KL (nats); null = never
+  actor_hidden: [256, 256]       # actor hidden widths (tanh)
+  critic_hidden: [256, 256]      # critic hidden widths (tanh)
+  init_log_std: 0.0              # initial log std of the Gaussian policy
+  norm_obs: true                 # running observation normalization (saved with the policy)
+  norm_reward: true              # scale rewards by the running return std
+  obs_clip: 10.0                 # clip normalized observations to +-this
+  reward_clip: 10.0              # clip scaled rewards to +-this
+  adam_eps: 1.0e-5               # Adam epsilon
+
+train:
+  total_steps: 10000000            # env steps to train (--steps)
+  segments: 5                    # segments per actuator at one fidelity (--segments)
+  env_threads: 2                 # env worker threads (--threads); the learner uses one between rollouts
+  seed: 0                        # seed (--seed)
+  checkpoint_every_updates: 10   # checkpoint cadence (also at the end and on Ctrl-C)
+  keep_checkpoints: 3            # checkpoints kept
+  plot_every_updates: 10         # plots/training.png refresh cadence

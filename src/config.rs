@@ -164,6 +164,10 @@ pub struct Config {
     pub physics: PhysicsConfig,
     /// Environment.
     pub env: EnvConfig,
+    /// PPO hyper-parameters.
+    pub ppo: crate::ppo::PpoConfig,
+    /// Training length, threads, seed and run-folder upkeep.
+    pub train: crate::train::TrainConfig,
 }
 
 fn embedded_yaml(task: TaskKind) -> &'static str {
@@ -362,6 +366,41 @@ impl Config {
                 e.block_start_noise_m,
                 "0 <= x <= 0.02",
             ));
+        }
+        self.ppo.validate().map_err(|e| match e {
+            crate::ppo::PpoError::OutOfRange {
+                field,
+                value,
+                allowed,
+            } => ConfigError::OutOfRange {
+                field,
+                value,
+                allowed,
+            },
+            other => out_of_range("ppo", "?", other.to_string()),
+        })?;
+        let t = &self.train;
+        if t.total_steps == 0 {
+            return Err(out_of_range("train.total_steps", t.total_steps, "x >= 1"));
+        }
+        if !(1..=crate::arm::MAX_SEGMENTS).contains(&t.segments) {
+            return Err(out_of_range(
+                "train.segments",
+                t.segments,
+                format!("1..={}", crate::arm::MAX_SEGMENTS),
+            ));
+        }
+        if !(1..=256).contains(&t.env_threads) {
+            return Err(out_of_range("train.env_threads", t.env_threads, "1..=256"));
+        }
+        if t.checkpoint_every_updates == 0 {
+            return Err(out_of_range("train.checkpoint_every_updates", 0, "x >= 1"));
+        }
+        if t.keep_checkpoints == 0 {
+            return Err(out_of_range("train.keep_checkpoints", 0, "x >= 1"));
+        }
+        if t.plot_every_updates == 0 {
+            return Err(out_of_range("train.plot_every_updates", 0, "x >= 1"));
         }
         Ok(())
     }

@@ -7,12 +7,15 @@ pub mod commands;
 pub mod config;
 pub mod env;
 pub mod error;
+pub mod eval;
 pub mod fidelity;
 pub mod fsutil;
 #[allow(unsafe_code)]
 pub mod mujoco;
 pub mod ppo;
 pub mod record;
+pub mod run;
 pub mod task;
+pub mod train;
 
 pub use error::{Error, Result};

@@ -8,7 +8,13 @@ use complexity_curriculum::commands::mjcf::{write_mjcf, COMMITTED_SEGMENTS};
 use complexity_curriculum::config::Config;
 use complexity_curriculum::mujoco::Integrator;
 use complexity_curriculum::task::TaskKind;
-use complexity_curriculum::Result;
+use complexity_curriculum::commands::timestamp::utc_timestamp;
+use complexity_curriculum::eval::{evaluate, load_policy};
+use complexity_curriculum::run::RunDir;
+use complexity_curriculum::train::{train, TrainOptions};
+use complexity_curriculum::{Error, Result};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::path::PathBuf;
 
 #[derive(Parser)]
@@ -42,6 +48,54 @@ enum Command {
         /// Config file whose arm and physics to use (task defaults otherwise).
         #[arg(long)]
         config: Option<PathBuf>,
+    },
+    /// Train PPO (task defaults need no other argument).
+    Train {
+        /// Task.
+        #[arg(long, value_enum, required_unless_present = "resume")]
+        task: Option<TaskKind>,
+        /// Train at this constant N (segments per actuator).
+        #[arg(long, value_parser = segments_arg())]
+        segments: Option<usize>,
+        /// Environment steps to train for (overrides train.total_steps).
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+        steps: Option<u64>,
+        /// Seed (overrides train.seed).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Config file merged over the task's defaults.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Run folder (default runs/<task>-<UTC timestamp>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Env worker threads (overrides train.env_threads).
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..=256))]
+        threads: Option<u64>,
+        /// Continue the run in this folder from its last checkpoint.
+        #[arg(long, conflicts_with_all = ["task", "config", "out", "segments", "seed"])]
+        resume: Option<PathBuf>,
+    },
+    /// Evaluate a run's deterministic policy on fresh episodes at any N.
+    Eval {
+        /// Run folder.
+        #[arg(long)]
+        run: PathBuf,
+        /// Checkpoint file (the run's newest when omitted).
+        #[arg(long)]
+        checkpoint: Option<PathBuf>,
+        /// Segments per actuator to evaluate at (the checkpoint's when omitted).
+        #[arg(long, value_parser = segments_arg())]
+        segments: Option<usize>,
+        /// Episodes.
+        #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+        episodes: u64,
+        /// Seed of the evaluation episodes.
+        #[arg(long, default_value_t = 12345)]
+        seed: u64,
+        /// Env worker threads.
+        #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..=256))]
+        threads: u64,
     },
     /// Measure env steps per second against a bare mj_step loop on the same model.
     BenchEnv {
@@ -116,6 +170,110 @@ fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
+        Command::Train {
+            task,
+            segments,
+            steps,
+            seed,
+            config,
+            out,
+            threads,
+            resume,
+        } => {
+            let (mut cfg, run) = match &resume {
+                Some(dir) => {
+                    let run = RunDir::open(dir)?;
+                    (Config::load(&run.config_path(), None)?, run)
+                }
+                None => {
+                    let task = task.ok_or_else(|| Error::Usage("--task is required".into()))?;
+                    let mut cfg = load_config(task, config.as_ref())?;
+                    if let Some(n) = segments {
+                        cfg.train.segments = n;
+                    }
+                    if let Some(s) = seed {
+                        cfg.train.seed = s;
+                    }
+                    let out = out.unwrap_or_else(|| {
+                        PathBuf::from("runs").join(format!("{}-{}", task.name(), utc_timestamp()))
+                    });
+                    cfg.validate()?;
+                    (cfg, RunDir::create(&out)?)
+                }
+            };
+            if let Some(s) = steps {
+                cfg.train.total_steps = s;
+            }
+            if let Some(t) = threads {
+                cfg.train.env_threads = t as usize;
+            }
+            let interrupt = Arc::new(AtomicBool::new(false));
+            let flag = interrupt.clone();
+            let _ = ctrlc::set_handler(move || {
+                if flag.swap(true, Ordering::SeqCst) {
+                    eprintln!("\nsecond Ctrl-C: stopping now (the last checkpoint is intact)");
+                    std::process::exit(130);
+                }
+                eprintln!("\nCtrl-C: finishing this update and writing a checkpoint (Ctrl-C again to stop now)");
+            });
+            eprintln!(
+                "training {} for {} steps into {}",
+                cfg.task,
+                cfg.train.total_steps,
+                run.root().display()
+            );
+            let opts = TrainOptions {
+                resume: resume.is_some(),
+                progress: true,
+                interrupt,
+            };
+            let summary = train(&cfg, &run, &opts)?;
+            if let Some(last) = &summary.last {
+                println!(
+                    "{} steps in {:.0} s ({} updates): last return {:.1}, success {:.0}%, final distance {:.2} cm; learner share of wall time {:.0}%",
+                    summary.steps,
+                    summary.wall_s,
+                    summary.updates,
+                    last.mean_return,
+                    100.0 * last.success_rate,
+                    last.mean_final_distance_cm,
+                    100.0 * summary.learner_share
+                );
+            }
+            println!("run folder: {}", run.root().display());
+            if summary.interrupted {
+                return Err(Error::Interrupted(format!(
+                    "checkpoint written; continue with: complexity-curriculum train --resume {}",
+                    run.root().display()
+                )));
+            }
+            Ok(())
+        }
+        Command::Eval {
+            run,
+            checkpoint,
+            segments,
+            episodes,
+            seed,
+            threads,
+        } => {
+            let mut policy = load_policy(&run, checkpoint.as_deref())?;
+            let segments = segments.unwrap_or(policy.meta.segments.max(1));
+            let r = evaluate(&policy.config, &mut policy.learner, segments, episodes as usize, seed, threads as usize)?;
+            println!(
+                "{} at N={}: success {:.1}% over {} episodes, mean return {:.1}, mean final distance {:.2} cm (checkpoint {}, step {})",
+                r.task,
+                r.segments,
+                100.0 * r.success_rate,
+                r.episodes,
+                r.mean_return,
+                r.mean_final_distance_cm,
+                policy.checkpoint.display(),
+                policy.meta.step
+            );
+            println!("{}", serde_json::to_string(&r).map_err(|e| Error::Usage(e.to_string()))?);
+            Ok(())
+        }
         Command::Fidelity {
             task,
             segments,
@@ -188,6 +346,8 @@ fn run(cli: Cli) -> Result<()> {
 }
 
 fn main() {
+    // Before any thread starts: keep candle's learner on one thread.
+    complexity_curriculum::ppo::init_threads();
     let cli = Cli::parse();
     if let Err(e) = run(cli) {
         eprintln!("error: {e}");

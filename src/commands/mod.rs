@@ -2,3 +2,4 @@
 
 pub mod bench_env;
 pub mod mjcf;
+pub mod timestamp;

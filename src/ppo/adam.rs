@@ -109,13 +109,13 @@ mod tests {
         // (bias correction makes m_hat = g, v_hat = g^2).
         let p = Var::from_vec(vec![1.0f32, -2.0, 0.5], 3, &Device::Cpu)?;
         let mut adam = Adam::new(&[3], 1e-8);
-        adam.step(&[p.clone()], &[vec![0.5, -4.0, 0.0]], 0.1)?;
+        adam.step(std::slice::from_ref(&p), &[vec![0.5, -4.0, 0.0]], 0.1)?;
         let x = p.as_tensor().to_vec1::<f32>()?;
         assert!((x[0] - 0.9).abs() < 1e-6);
         assert!((x[1] + 1.9).abs() < 1e-6);
         assert_eq!(x[2], 0.5);
         // Step 2 with the same gradient: m_hat = g, v_hat = g^2 again.
-        adam.step(&[p.clone()], &[vec![0.5, -4.0, 0.0]], 0.1)?;
+        adam.step(std::slice::from_ref(&p), &[vec![0.5, -4.0, 0.0]], 0.1)?;
         let x = p.as_tensor().to_vec1::<f32>()?;
         assert!((x[0] - 0.8).abs() < 1e-5);
         assert!((x[1] + 1.8).abs() < 1e-5);

@@ -150,7 +150,7 @@ impl PpoConfig {
                 return Err(out_of_range(field, n, format!("1..={max}")));
             }
         }
-        if self.batch_size() % self.num_minibatches != 0 {
+        if !self.batch_size().is_multiple_of(self.num_minibatches) {
             return Err(out_of_range(
                 "num_minibatches",
                 self.num_minibatches,
@@ -205,7 +205,8 @@ mod tests {
 
     #[test]
     fn bad_values_name_their_field() {
-        let cases: Vec<(Box<dyn Fn(&mut PpoConfig)>, &str)> = vec![
+        type Edit = Box<dyn Fn(&mut PpoConfig)>;
+        let cases: Vec<(Edit, &str)> = vec![
             (Box::new(|c| c.num_envs = 0), "ppo.num_envs"),
             (Box::new(|c| c.num_minibatches = 3), "ppo.num_minibatches"),
             (Box::new(|c| c.gamma = 1.5), "ppo.gamma"),

@@ -171,7 +171,7 @@ impl Learner {
 
     /// Rows in `xs` of width `dim`, or a length error.
     fn rows(xs: &[f32], dim: usize, what: &'static str) -> Result<usize, PpoError> {
-        if xs.is_empty() || xs.len() % dim != 0 {
+        if xs.is_empty() || !xs.len().is_multiple_of(dim) {
             return Err(PpoError::Length {
                 what,
                 expected: dim * (xs.len() / dim).max(1),

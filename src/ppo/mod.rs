@@ -5,6 +5,23 @@
 //! `.safetensors` file).
 //!
 //! Call [`init_threads`] at the start of `main` (see `threads.rs` for why).
+//!
+//! One iteration, in CleanRL's order (`obs` are raw env observations):
+//! ```text
+//! for step in 0..num_steps {
+//!     let out = learner.act(&obs, false)?;             // normalizes inside
+//!     let (next_obs, rewards, dones) = envs.step(&clip(out.actions));
+//!     let mut r = learner.scale_rewards(&rewards, &dones);
+//!     // time-limit cut: r[i] += gamma * learner.values(&final_obs_i)?[0]
+//!     buffer.push(&out.norm_obs, &out.actions, &out.log_probs, &r,
+//!                 &prev_dones, &out.values)?;
+//!     learner.observe_obs(&next_obs);
+//!     (obs, prev_dones) = (next_obs, dones);
+//! }
+//! buffer.compute_gae(&learner.values(&obs)?, &prev_dones, gamma, lambda)?;
+//! let stats = learner.update(&buffer, (iteration - 1) as f64 / iterations as f64)?;
+//! buffer.clear();
+//! ```
 
 mod adam;
 mod buffer;

@@ -1,10 +1,9 @@
 //! A fast, exp-based tanh for candle on CPU, with its own backward pass.
 //!
 //! candle's `Tensor::tanh` calls libm's `tanhf` per element (~40 ns here),
-//! while libm's `expf` costs ~5 ns and a branch-free polynomial exp that
-//! the compiler vectorizes well under 1 ns, so the hidden layers'
-//! activations dominated a training step. Here tanh is
-//! `1 - 2 / (exp(2x) + 1)`, which
+//! while libm's `expf` costs ~5 ns and the branch-free polynomial exp below
+//! ~1.5 ns (the compiler vectorizes it with SSE2), so tanh here costs
+//! ~2.5 ns per element instead of ~40. It is `1 - 2 / (exp(2x) + 1)`, which
 //! - never produces NaN for finite or infinite x: the exp's input is
 //!   clamped to [-87, 88], where the formula already rounds to exactly ±1;
 //! - for |x| < 0.25 (where that form loses relative accuracy to
@@ -38,7 +37,7 @@ pub fn exp_f32(x: f32) -> f32 {
     p = p * r + 8.333_452e-3;
     p = p * r + 4.166_579_6e-2;
     p = p * r + 1.666_666_5e-1;
-    p = p * r + 5.000_000_1e-1;
+    p = p * r + 0.5;
     let e = p * r * r + r + 1.0;
     // 2^n through the exponent bits; n + 127 lies in [1, 254].
     let biased = shifted

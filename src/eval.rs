@@ -1,0 +1,106 @@
+//! Deterministic evaluation of a trained policy on fresh episodes, at any N.
+
+use crate::config::Config;
+use crate::env::{EnvModel, VecEnv};
+use crate::error::{Error, Result};
+use crate::ppo::{CheckpointMeta, Learner};
+use crate::run::RunDir;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// What `eval` reports.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct EvalReport {
+    /// Task name.
+    pub task: String,
+    /// Segments per actuator evaluated at.
+    pub segments: usize,
+    /// Episodes run.
+    pub episodes: usize,
+    /// Fraction of episodes whose last step met the success rule (0..1).
+    pub success_rate: f64,
+    /// Mean SoMoGym return.
+    pub mean_return: f64,
+    /// Mean task distance at the last step, cm.
+    pub mean_final_distance_cm: f64,
+    /// Seed of the evaluation episodes.
+    pub seed: u64,
+}
+
+/// A trained policy with the config it was trained under.
+pub struct LoadedPolicy {
+    /// The run's resolved config.
+    pub config: Config,
+    /// The learner (weights and observation normalizer).
+    pub learner: Learner,
+    /// The checkpoint's bookkeeping.
+    pub meta: CheckpointMeta,
+    /// The checkpoint file.
+    pub checkpoint: PathBuf,
+}
+
+/// Loads a run's config and its newest checkpoint (or `checkpoint`).
+pub fn load_policy(run: &Path, checkpoint: Option<&Path>) -> Result<LoadedPolicy> {
+    let dir = RunDir::open(run)?;
+    let config = Config::load(&dir.config_path(), None)?;
+    let path = match checkpoint {
+        Some(p) => p.to_path_buf(),
+        None => dir.latest_checkpoint()?.ok_or_else(|| {
+            Error::Usage(format!("{} has no checkpoint yet", run.display()))
+        })?,
+    };
+    let dim = config.task.layout().dim();
+    let (learner, meta) = Learner::load(&path, &config.ppo, dim, config.arm.actuators)?;
+    Ok(LoadedPolicy {
+        config,
+        learner,
+        meta,
+        checkpoint: path,
+    })
+}
+
+/// Runs `episodes` deterministic episodes at `segments`. Episode k goes to
+/// env k mod n, so the result does not depend on the thread count.
+pub fn evaluate(
+    config: &Config,
+    learner: &mut Learner,
+    segments: usize,
+    episodes: usize,
+    seed: u64,
+    threads: usize,
+) -> Result<EvalReport> {
+    if episodes == 0 {
+        return Err(Error::Usage("--episodes must be at least 1".into()));
+    }
+    let model = EnvModel::build(config, segments)?;
+    let n = episodes.min(16);
+    let mut vec = VecEnv::new(model, n, threads, seed ^ 0xE7A1)?;
+    vec.reset()?;
+    let quota: Vec<usize> = (0..n).map(|i| (episodes - i).div_ceil(n)).collect();
+    let mut done = vec![0usize; n];
+    let (mut ret, mut succ, mut dist) = (0.0, 0usize, 0.0);
+    while done.iter().zip(&quota).any(|(d, q)| d < q) {
+        let act = learner.act(vec.obs(), true)?;
+        let infos = vec.step(&act.actions)?;
+        for (i, info) in infos.iter().enumerate() {
+            if let Some(e) = &info.episode {
+                if done[i] < quota[i] {
+                    done[i] += 1;
+                    ret += e.episode_return;
+                    succ += usize::from(e.success);
+                    dist += e.final_distance_cm;
+                }
+            }
+        }
+    }
+    let e = episodes as f64;
+    Ok(EvalReport {
+        task: config.task.name().into(),
+        segments,
+        episodes,
+        success_rate: succ as f64 / e,
+        mean_return: ret / e,
+        mean_final_distance_cm: dist / e,
+        seed,
+    })
+}

@@ -1,0 +1,156 @@
+//! Training curves as PNG (plotters): return and success against steps and
+//! against wall time, coloured by the segments trained on.
+
+use super::metrics::MetricsRow;
+use crate::error::{Error, Result};
+use plotters::prelude::*;
+use std::path::Path;
+
+/// Pixel size of `training.png`.
+pub const PLOT_SIZE_PX: (u32, u32) = (1200, 800);
+
+fn palette(segments: usize) -> RGBColor {
+    const COLOURS: [RGBColor; 8] = [
+        RGBColor(31, 119, 180),
+        RGBColor(255, 127, 14),
+        RGBColor(44, 160, 44),
+        RGBColor(214, 39, 40),
+        RGBColor(148, 103, 189),
+        RGBColor(140, 86, 75),
+        RGBColor(227, 119, 194),
+        RGBColor(23, 190, 207),
+    ];
+    COLOURS[segments % COLOURS.len()]
+}
+
+fn plot_err(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::Usage(format!("cannot draw {}: {e}", path.display()))
+}
+
+type Series = Vec<(usize, Vec<(f64, f64)>)>;
+
+/// Splits (x, y) points into runs of equal segment count.
+fn runs(rows: &[MetricsRow], x: impl Fn(&MetricsRow) -> f64, y: impl Fn(&MetricsRow) -> f64) -> Series {
+    let mut out: Series = Vec::new();
+    for r in rows {
+        let (px, py) = (x(r), y(r));
+        if !py.is_finite() {
+            continue;
+        }
+        match out.last_mut() {
+            Some((n, pts)) if *n == r.segments => pts.push((px, py)),
+            _ => {
+                // Start the new run at the end of the previous so lines join.
+                let mut pts = Vec::new();
+                if let Some((_, prev)) = out.last() {
+                    if let Some(&p) = prev.last() {
+                        pts.push(p);
+                    }
+                }
+                pts.push((px, py));
+                out.push((r.segments, pts));
+            }
+        }
+    }
+    out
+}
+
+fn panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &Series,
+    y_range: Option<(f64, f64)>,
+) -> std::result::Result<(), String> {
+    let pts = series.iter().flat_map(|(_, p)| p.iter());
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for &(x, y) in pts {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    if x0 > x1 {
+        (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
+    }
+    if let Some((a, b)) = y_range {
+        (y0, y1) = (a, b);
+    }
+    if (x1 - x0).abs() < 1e-12 {
+        x1 = x0 + 1.0;
+    }
+    if (y1 - y0).abs() < 1e-12 {
+        y1 = y0 + 1.0;
+    }
+    let pad = 0.05 * (y1 - y0);
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 20))
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .x_label_formatter(&|x| {
+            if x.abs() >= 1e6 {
+                format!("{:.1}M", x / 1e6)
+            } else if x.abs() >= 1e3 {
+                format!("{:.0}k", x / 1e3)
+            } else {
+                format!("{x:.0}")
+            }
+        })
+        .draw()
+        .map_err(|e| e.to_string())?;
+    let mut labelled = std::collections::BTreeSet::new();
+    for (n, pts) in series {
+        let colour = palette(*n);
+        let s = chart
+            .draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2)))
+            .map_err(|e| e.to_string())?;
+        if labelled.insert(*n) {
+            s.label(format!("N = {n}"))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+        }
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()
+        .map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// Draws `training.png`: mean return and success rate against env steps
+/// and against wall time. Written through a temporary file and a rename.
+pub fn draw_training(rows: &[MetricsRow], title: &str, path: &Path) -> Result<()> {
+    let tmp = path.with_extension("tmp.png");
+    {
+        let root = BitMapBackend::new(&tmp, PLOT_SIZE_PX).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| plot_err(path, e))?;
+        let (top, body) = root.split_vertically(40);
+        top.titled(title, ("sans-serif", 24)).map_err(|e| plot_err(path, e))?;
+        let areas = body.split_evenly((2, 2));
+        let step = |r: &MetricsRow| r.step as f64;
+        let wall = |r: &MetricsRow| r.wall_s;
+        let ret = |r: &MetricsRow| r.mean_return;
+        let succ = |r: &MetricsRow| r.success_rate;
+        let specs: [(&str, &str, &str, Series, Option<(f64, f64)>); 4] = [
+            ("mean return vs steps", "env steps", "return", runs(rows, step, ret), None),
+            ("success rate vs steps", "env steps", "success", runs(rows, step, succ), Some((0.0, 1.0))),
+            ("mean return vs wall time", "wall time (s)", "return", runs(rows, wall, ret), None),
+            ("success rate vs wall time", "wall time (s)", "success", runs(rows, wall, succ), Some((0.0, 1.0))),
+        ];
+        for (area, (t, xl, yl, series, yr)) in areas.iter().zip(specs.iter()) {
+            panel(area, t, xl, yl, series, *yr).map_err(|e| plot_err(path, e))?;
+        }
+        root.present().map_err(|e| plot_err(path, e))?;
+    }
+    std::fs::rename(&tmp, path).map_err(|e| Error::io("write", path, e))
+}
