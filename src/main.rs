@@ -8,7 +8,9 @@ use complexity_curriculum::commands::mjcf::{write_mjcf, COMMITTED_SEGMENTS};
 use complexity_curriculum::config::Config;
 use complexity_curriculum::mujoco::Integrator;
 use complexity_curriculum::task::TaskKind;
+use complexity_curriculum::commands::export::{export, random_actor, Actor};
 use complexity_curriculum::commands::timestamp::utc_timestamp;
+use complexity_curriculum::record::{read_recording, render_recording, RenderOptions};
 use complexity_curriculum::eval::{evaluate, load_policy};
 use complexity_curriculum::run::RunDir;
 use complexity_curriculum::train::{train, TrainOptions};
@@ -96,6 +98,51 @@ enum Command {
         /// Env worker threads.
         #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..=256))]
         threads: u64,
+    },
+    /// Record rollouts as MCAP (open in Foxglove: 3D panel, topic /scene).
+    Export {
+        /// Run folder whose policy to record.
+        #[arg(long, required_unless_present = "random", conflicts_with = "random")]
+        run: Option<PathBuf>,
+        /// Checkpoint file (the run's newest when omitted).
+        #[arg(long, requires = "run")]
+        checkpoint: Option<PathBuf>,
+        /// Record uniform random actions instead of a policy (needs --task).
+        #[arg(long, requires = "task")]
+        random: bool,
+        /// Task (with --random).
+        #[arg(long, value_enum)]
+        task: Option<TaskKind>,
+        /// Segments per actuator (the checkpoint's, or 5 with --random, when omitted).
+        #[arg(long, value_parser = segments_arg())]
+        segments: Option<usize>,
+        /// Episodes to record.
+        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=10_000))]
+        episodes: u64,
+        /// Seed of the episodes.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Output file (.mcap).
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Draw PNG frames and a filmstrip of an episode from an MCAP recording or a run.
+    Render {
+        /// Recording to draw.
+        #[arg(long = "in", required_unless_present = "run", conflicts_with = "run")]
+        input: Option<PathBuf>,
+        /// Or: a run folder; one episode of its policy is recorded first.
+        #[arg(long)]
+        run: Option<PathBuf>,
+        /// Output folder for the PNGs.
+        #[arg(long)]
+        out: PathBuf,
+        /// Which episode of the recording (0 = first).
+        #[arg(long, default_value_t = 0)]
+        episode: usize,
+        /// Draw every k-th step.
+        #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..=10_000))]
+        every: u64,
     },
     /// Measure env steps per second against a bare mj_step loop on the same model.
     BenchEnv {
@@ -272,6 +319,69 @@ fn run(cli: Cli) -> Result<()> {
                 policy.meta.step
             );
             println!("{}", serde_json::to_string(&r).map_err(|e| Error::Usage(e.to_string()))?);
+            Ok(())
+        }
+        Command::Export {
+            run,
+            checkpoint,
+            random,
+            task,
+            segments,
+            episodes,
+            seed,
+            out,
+        } => {
+            let summary = if random {
+                let task = task.ok_or_else(|| Error::Usage("--random needs --task".into()))?;
+                let cfg = Config::default_for(task);
+                let mut actor = random_actor(seed);
+                export(&cfg, &mut actor, segments.unwrap_or(5), episodes as usize, seed, &out)?
+            } else {
+                let run = run.ok_or_else(|| Error::Usage("--run or --random is required".into()))?;
+                let mut policy = load_policy(&run, checkpoint.as_deref())?;
+                let n = segments.unwrap_or(policy.meta.segments.max(1));
+                let mut actor = Actor::Policy(&mut policy.learner);
+                export(&policy.config, &mut actor, n, episodes as usize, seed, &out)?
+            };
+            println!(
+                "wrote {}: {} messages, {} episodes, {:.2} s of simulation, {} bytes",
+                out.display(),
+                summary.messages,
+                summary.episodes,
+                summary.duration_s,
+                summary.bytes
+            );
+            Ok(())
+        }
+        Command::Render {
+            input,
+            run,
+            out,
+            episode,
+            every,
+        } => {
+            let input = match (input, run) {
+                (Some(i), _) => i,
+                (None, Some(run)) => {
+                    let mut policy = load_policy(&run, None)?;
+                    let n = policy.meta.segments.max(1);
+                    complexity_curriculum::fsutil::create_dir_all(&out)?;
+                    let path = out.join("rollout.mcap");
+                    let mut actor = Actor::Policy(&mut policy.learner);
+                    export(&policy.config, &mut actor, n, episode + 1, 0, &path)?;
+                    path
+                }
+                (None, None) => return Err(Error::Usage("--in or --run is required".into())),
+            };
+            let rec = read_recording(&input)?;
+            let r = render_recording(&rec, &out, &RenderOptions { episode, every: every as usize })?;
+            println!(
+                "drew {} frames and {} from episode {} of {}",
+                r.frames.len(),
+                r.filmstrip.display(),
+                r.episode,
+                input.display()
+            );
             Ok(())
         }
         Command::Fidelity {

@@ -1,5 +1,6 @@
 //! Every CLI command as a library function (main.rs only parses and prints).
 
 pub mod bench_env;
+pub mod export;
 pub mod mjcf;
 pub mod timestamp;

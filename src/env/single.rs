@@ -180,28 +180,29 @@ impl Env {
     /// ramping the applied torques toward it within the physics steps.
     /// When the episode ends, `final_obs` gets its last observation, the env
     /// resets and `obs` gets the new episode's first one.
-    pub fn step(
-        &mut self,
-        action: &[f32],
-        obs: &mut [f32],
-        final_obs: &mut [f32],
-    ) -> Result<StepInfo> {
+    pub fn step(&mut self, action: &[f32], obs: &mut [f32], final_obs: &mut [f32]) -> Result<StepInfo> {
+        let info = self.step_held(action, obs);
+        if info.done() {
+            final_obs.copy_from_slice(obs);
+            self.reset(obs)?;
+            if info.diverged {
+                // The diverged state says nothing; hand on a finite one.
+                final_obs.copy_from_slice(obs);
+            }
+        }
+        Ok(info)
+    }
+
+    /// Like [`Env::step`] but without the automatic reset: after a done step
+    /// the env keeps the episode's last state (to record it) until `reset`.
+    pub fn step_held(&mut self, action: &[f32], obs: &mut [f32]) -> StepInfo {
         let m = self.model.clone();
         let max_step = m.torque_step_n_m;
         let mut diverged = false;
         for _ in 0..m.substeps {
-            for (a, (&ctrl, applied)) in m
-                .ctrl_index
-                .iter()
-                .zip(self.applied_n_m.iter_mut())
-                .enumerate()
-            {
+            for (a, (&ctrl, applied)) in m.ctrl_index.iter().zip(self.applied_n_m.iter_mut()).enumerate() {
                 let cmd = action.get(a).copied().unwrap_or(0.0);
-                let cmd = if cmd.is_finite() {
-                    cmd.clamp(-1.0, 1.0)
-                } else {
-                    0.0
-                };
+                let cmd = if cmd.is_finite() { cmd.clamp(-1.0, 1.0) } else { 0.0 };
                 let target = f64::from(cmd) * m.max_torque_n_m;
                 *applied += (target - *applied).clamp(-max_step, max_step);
                 self.data.ctrl_mut()[ctrl] = *applied;
@@ -213,12 +214,7 @@ impl Env {
             }
         }
         if !diverged {
-            diverged = !self
-                .data
-                .qpos()
-                .iter()
-                .chain(self.data.qvel())
-                .all(|x| x.is_finite());
+            diverged = !self.data.qpos().iter().chain(self.data.qvel()).all(|x| x.is_finite());
         }
         self.step_in_episode += 1;
         self.observe(obs);
@@ -226,8 +222,7 @@ impl Env {
         let reward = if diverged { 0.0 } else { eval.reward };
         self.episode_return += reward;
         let terminated = !diverged && eval.terminated;
-        let truncated =
-            diverged || (!terminated && self.step_in_episode >= m.config.env.episode_steps);
+        let truncated = diverged || (!terminated && self.step_in_episode >= m.config.env.episode_steps);
         let mut info = StepInfo {
             reward,
             terminated,
@@ -248,13 +243,7 @@ impl Env {
                 final_distance_cm: eval.distance_cm,
                 diverged,
             });
-            final_obs.copy_from_slice(obs);
-            self.reset(obs)?;
-            if diverged {
-                // The diverged state says nothing; hand on a finite one.
-                final_obs.copy_from_slice(obs);
-            }
         }
-        Ok(info)
+        info
     }
 }

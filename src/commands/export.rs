@@ -1,0 +1,99 @@
+//! `export`: record a trained policy (or random actions) as MCAP for
+//! Foxglove. Its own command, never on the training hot path.
+
+use crate::config::Config;
+use crate::env::{Env, EnvModel};
+use crate::error::Result;
+use crate::ppo::Learner;
+use crate::record::{BlockPose, McapRecorder, RecordSummary, SceneFrame, StateRecord};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::path::Path;
+
+/// Who chooses the actions.
+pub enum Actor<'a> {
+    /// The deterministic policy.
+    Policy(&'a mut Learner),
+    /// Uniform random actions in [-1, 1].
+    Random(ChaCha8Rng),
+}
+
+/// The scene as Foxglove draws it: arm polyline, tip, target, block. Runs
+/// `mj_forward` first so body positions match the observation.
+pub fn scene_frame(env: &mut Env) -> Result<SceneFrame> {
+    env.sync_derived()?;
+    let m = env.env_model().clone();
+    let data = env.data();
+    let mut arm_points_m = Vec::with_capacity(m.arm_bodies.len() + 2);
+    arm_points_m.push(data.body_xpos(m.base_body));
+    arm_points_m.extend(m.arm_bodies.iter().map(|&b| data.body_xpos(b)));
+    let tip = data.site_xpos(m.tip_site);
+    arm_points_m.push(tip);
+    let block = m.model.body("block").ok().map(|b| BlockPose {
+        pos_m: data.body_xpos(b),
+        quat_wxyz: data.body_xquat(b),
+        edge_m: crate::task::push_block([0.0, 0.0]).edge_m,
+    });
+    Ok(SceneFrame {
+        time_s: data.time_s(),
+        arm_points_m,
+        arm_radius_m: m.config.arm.radius_m,
+        tip_m: tip,
+        target_m: m.task_kind().frame().to_world(env.goal().target_plane_m),
+        floor: block.is_some(),
+        block,
+    })
+}
+
+/// Records `episodes` episodes at `segments` into `out` (an `.mcap` file).
+pub fn export(
+    config: &Config,
+    actor: &mut Actor,
+    segments: usize,
+    episodes: usize,
+    seed: u64,
+    out: &Path,
+) -> Result<RecordSummary> {
+    let model = EnvModel::build(config, segments)?;
+    let layout = model.task.layout();
+    let mut env = Env::new(model.clone(), seed, 0)?;
+    let mut recorder = McapRecorder::create(out, config.task.name(), segments)?;
+    let mut obs = vec![0.0f32; model.obs_dim()];
+    for episode in 0..episodes {
+        env.reset(&mut obs)?;
+        loop {
+            let action: Vec<f32> = match actor {
+                Actor::Policy(learner) => learner.act(&obs, true)?.actions,
+                Actor::Random(rng) => (0..model.act_dim()).map(|_| rng.gen_range(-1.0..=1.0)).collect(),
+            };
+            let info = env.step_held(&action, &mut obs);
+            let frame = scene_frame(&mut env)?;
+            let state = StateRecord {
+                task: config.task.name().into(),
+                segments,
+                episode,
+                step: env.step_in_episode() - 1,
+                observation: layout
+                    .split(&obs)
+                    .into_iter()
+                    .map(|(name, v)| (name.to_string(), v.iter().map(|&x| f64::from(x)).collect()))
+                    .collect(),
+                action: action.iter().map(|&a| f64::from(a.clamp(-1.0, 1.0))).collect(),
+                applied_torque_n_m: env.applied_torque_n_m().to_vec(),
+                reward: info.reward,
+                success: info.success,
+            };
+            recorder.write_step(&frame, &state)?;
+            if info.done() {
+                break;
+            }
+        }
+        recorder.end_episode();
+    }
+    Ok(recorder.finish()?)
+}
+
+/// A random actor seeded for reproducible recordings.
+pub fn random_actor(seed: u64) -> Actor<'static> {
+    Actor::Random(ChaCha8Rng::seed_from_u64(seed ^ 0xA5A5))
+}
