@@ -44,8 +44,8 @@ ppo:
   vf_coef: 0.5                   # value loss weight
   max_grad_norm: 0.5             # global gradient-norm clip
   target_kl: null                # stop an update early above this KL (nats); null = never
-  actor_hidden: [256, 256]       # actor hidden widths (tanh)
-  critic_hidden: [256, 256]      # critic hidden widths (tanh)
+  actor_hidden: [64, 64]         # actor hidden widths (tanh)
+  critic_hidden: [64, 64]        # critic hidden widths (tanh)
   init_log_std: 0.0              # initial log std of the Gaussian policy
   norm_obs: true                 # running observation normalization (saved with the policy)
   norm_reward: true              # scale rewards by the running return std
@@ -61,3 +61,15 @@ train:
   checkpoint_every_updates: 10   # checkpoint cadence (also at the end and on Ctrl-C)
   keep_checkpoints: 3            # checkpoints kept
   plot_every_updates: 10         # plots/training.png refresh cadence
+
+# The fidelity curriculum (the thesis's schedule). `train --segments N` turns it off.
+curriculum:
+  enabled: true                  # train through the stages when --segments is not given
+  stages: [2, 4, 5, 8, 10]       # segments per actuator of each stage, rising
+  rule: adaptive                 # fixed | adaptive
+  stage_fractions: [1, 1, 1, 1, 2]  # fixed rule: share of the step budget per stage
+  success_threshold: 0.6         # adaptive: smoothed training success that ends a stage
+  window_updates: 5              # adaptive: updates averaged for success and plateau
+  plateau_min_gain: 20.0         # adaptive: smoothed return gain (per window) below which a stage has plateaued
+  min_stage_fraction: 0.03       # adaptive: shortest stage, fraction of the budget
+  max_stage_fraction: 0.15       # adaptive: longest non-final stage, fraction of the budget

@@ -168,6 +168,8 @@ pub struct Config {
     pub ppo: crate::ppo::PpoConfig,
     /// Training length, threads, seed and run-folder upkeep.
     pub train: crate::train::TrainConfig,
+    /// The fidelity curriculum.
+    pub curriculum: crate::curriculum::CurriculumConfig,
 }
 
 fn embedded_yaml(task: TaskKind) -> &'static str {
@@ -379,6 +381,13 @@ impl Config {
             },
             other => out_of_range("ppo", "?", other.to_string()),
         })?;
+        self.curriculum
+            .validate()
+            .map_err(|(field, value, allowed)| ConfigError::OutOfRange {
+                field,
+                value,
+                allowed,
+            })?;
         let t = &self.train;
         if t.total_steps == 0 {
             return Err(out_of_range("train.total_steps", t.total_steps, "x >= 1"));

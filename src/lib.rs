@@ -5,6 +5,7 @@
 pub mod arm;
 pub mod commands;
 pub mod config;
+pub mod curriculum;
 pub mod env;
 pub mod error;
 pub mod eval;

@@ -56,7 +56,7 @@ enum Command {
         /// Task.
         #[arg(long, value_enum, required_unless_present = "resume")]
         task: Option<TaskKind>,
-        /// Train at this constant N (segments per actuator).
+        /// Train at this constant N (segments per actuator) instead of the curriculum.
         #[arg(long, value_parser = segments_arg())]
         segments: Option<usize>,
         /// Environment steps to train for (overrides train.total_steps).
@@ -236,7 +236,9 @@ fn run(cli: Cli) -> Result<()> {
                     let task = task.ok_or_else(|| Error::Usage("--task is required".into()))?;
                     let mut cfg = load_config(task, config.as_ref())?;
                     if let Some(n) = segments {
+                        // A constant N replaces the curriculum.
                         cfg.train.segments = n;
+                        cfg.curriculum.enabled = false;
                     }
                     if let Some(s) = seed {
                         cfg.train.seed = s;

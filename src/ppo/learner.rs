@@ -115,12 +115,8 @@ impl Learner {
         let mut widths = vec![obs_dim, act_dim];
         widths.extend(&config.actor_hidden);
         widths.extend(&config.critic_hidden);
-        let widest_product = policy
-            .named_vars()
-            .iter()
-            .map(|(_, v)| v.elem_count())
-            .max()
-            .unwrap_or(0);
+        // Weights dominate the element counts: the largest is max(in * out).
+        let widest_product = sizes.iter().copied().max().unwrap_or(0);
         Ok(Learner {
             config: config.clone(),
             adam: Adam::new(&sizes, config.adam_eps),

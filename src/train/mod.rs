@@ -8,6 +8,7 @@ pub use config::TrainConfig;
 pub use episodes::EpisodeTally;
 
 use crate::config::Config;
+use crate::curriculum::{Schedule, StageProgress};
 use crate::env::{EnvModel, VecEnv};
 use crate::error::{Error, Result};
 use crate::fsutil;
@@ -48,6 +49,8 @@ pub struct TrainSummary {
 }
 
 const META_WALL: &str = "wall_s";
+const META_DIVERGENCES: &str = "divergences";
+const META_STAGE_START: &str = "stage_start_step";
 
 /// Env seed of a segment of the run: distinct per stage and per resume, so a
 /// resumed run does not replay the episodes it already saw.
@@ -57,77 +60,155 @@ fn env_seed(seed: u64, stage: usize, update: u64) -> u64 {
         .wrapping_add(update)
 }
 
-/// Trains `config` into `run`. A fresh run writes `config.yaml`; a resumed
-/// one reads its checkpoint and continues step count, metrics and schedule.
-pub fn train(config: &Config, run: &RunDir, opts: &TrainOptions) -> Result<TrainSummary> {
-    config.validate()?;
-    let ppo = &config.ppo;
-    let segments = config.train.segments;
-    let stage = 0usize;
+/// A training run in progress: the learner, the envs of the current stage,
+/// the schedule and the run folder. `train` drives it; tests can step it.
+pub struct Trainer {
+    config: Config,
+    run: RunDir,
+    learner: Learner,
+    vec: VecEnv,
+    schedule: Schedule,
+    buffer: RolloutBuffer,
+    step: u64,
+    update: u64,
+    total_updates: u64,
+    history: Vec<MetricsRow>,
+    metrics: MetricsWriter,
+    prev_dones: Vec<bool>,
+    wall_offset_s: f64,
+    session: Instant,
+    learner_s: f64,
+    divergences_before: u64,
+}
 
-    let model = EnvModel::build(config, segments)?;
-    let obs_dim = model.obs_dim();
-    let act_dim = model.act_dim();
+impl Trainer {
+    /// Starts a fresh run (writing `config.yaml` and the first stage's
+    /// scene) or resumes the one in `run` from its newest checkpoint.
+    pub fn new(config: &Config, run: &RunDir, resume: bool) -> Result<Trainer> {
+        config.validate()?;
+        let ppo = &config.ppo;
+        let obs_dim = config.task.layout().dim();
+        let act_dim = config.arm.actuators;
+        let (learner, meta) = match (resume, run.latest_checkpoint()?) {
+            (true, Some(path)) => {
+                let (l, m) = Learner::load(&path, ppo, obs_dim, act_dim)?;
+                (l, Some(m))
+            }
+            (true, None) => {
+                return Err(Error::Usage(format!(
+                    "--resume {}: no checkpoint to resume from",
+                    run.root().display()
+                )))
+            }
+            (false, _) => (Learner::new(obs_dim, act_dim, ppo, config.train.seed)?, None),
+        };
+        let extra = |k: &str| meta.as_ref().and_then(|m| m.extra.get(k)).cloned();
+        let (step, update) = meta.as_ref().map_or((0, 0), |m| (m.step, m.update));
+        let stage = meta.as_ref().map_or(0, |m| m.stage);
+        let stage_start = extra(META_STAGE_START).and_then(|s| s.parse().ok()).unwrap_or(0);
+        let schedule = if config.curriculum.enabled {
+            Schedule::new(config.curriculum.clone(), config.train.total_steps, stage, stage_start)
+        } else {
+            Schedule::constant(config.train.segments, config.train.total_steps)
+        };
+        let history = if resume {
+            truncate_metrics(&run.metrics_path(), step)?
+        } else {
+            fsutil::write_atomic(&run.config_path(), config.to_yaml().as_bytes())?;
+            Vec::new()
+        };
+        let metrics = MetricsWriter::open(&run.metrics_path())?;
+        let n = ppo.num_envs;
+        let vec = Self::build_envs(config, run, &schedule, update)?;
+        let mut trainer = Trainer {
+            total_updates: config.train.total_steps.div_ceil(ppo.batch_size() as u64),
+            buffer: RolloutBuffer::new(ppo.num_steps, n, obs_dim, act_dim),
+            wall_offset_s: extra(META_WALL).and_then(|w| w.parse().ok()).unwrap_or(0.0),
+            divergences_before: extra(META_DIVERGENCES).and_then(|d| d.parse().ok()).unwrap_or(0),
+            config: config.clone(),
+            run: run.clone(),
+            learner,
+            vec,
+            schedule,
+            step,
+            update,
+            history,
+            metrics,
+            prev_dones: vec![true; n],
+            session: Instant::now(),
+            learner_s: 0.0,
+        };
+        trainer.learner.observe_obs(trainer.vec.obs());
+        Ok(trainer)
+    }
 
-    let (mut learner, meta) = match (opts.resume, run.latest_checkpoint()?) {
-        (true, Some(path)) => {
-            let (l, m) = Learner::load(&path, ppo, obs_dim, act_dim)?;
-            (l, Some(m))
-        }
-        (true, None) => {
-            return Err(Error::Usage(format!(
-                "--resume {}: no checkpoint to resume from",
-                run.root().display()
-            )))
-        }
-        (false, _) => (Learner::new(obs_dim, act_dim, ppo, config.train.seed)?, None),
-    };
-    let (mut step, mut update, wall_offset) = match &meta {
-        Some(m) => (
-            m.step,
-            m.update,
-            m.extra.get(META_WALL).and_then(|w| w.parse().ok()).unwrap_or(0.0),
-        ),
-        None => (0, 0, 0.0),
-    };
-    let mut history = if opts.resume {
-        truncate_metrics(&run.metrics_path(), step)?
-    } else {
-        fsutil::write_atomic(&run.config_path(), config.to_yaml().as_bytes())?;
-        Vec::new()
-    };
-    fsutil::write_atomic(&run.stage_mjcf_path(stage, segments), model.xml.as_bytes())?;
-    let mut metrics = MetricsWriter::open(&run.metrics_path())?;
+    /// Builds the current stage's scene (writing it into the run folder),
+    /// settles it and starts fresh episodes on it.
+    fn build_envs(config: &Config, run: &RunDir, schedule: &Schedule, update: u64) -> Result<VecEnv> {
+        let (stage, segments) = (schedule.stage(), schedule.segments());
+        let model = EnvModel::build(config, segments)?;
+        fsutil::write_atomic(&run.stage_mjcf_path(stage, segments), model.xml.as_bytes())?;
+        let seed = env_seed(config.train.seed, stage, update);
+        let mut vec = VecEnv::new(model, config.ppo.num_envs, config.train.env_threads, seed)?;
+        vec.reset()?;
+        Ok(vec)
+    }
 
-    let n = ppo.num_envs;
-    let mut vec = VecEnv::new(model, n, config.train.env_threads, env_seed(config.train.seed, stage, update))?;
-    vec.reset()?;
-    learner.observe_obs(vec.obs());
-    let mut buffer = RolloutBuffer::new(ppo.num_steps, n, obs_dim, act_dim);
-    let batch = ppo.batch_size() as u64;
-    let total_updates = config.train.total_steps.div_ceil(batch);
+    /// The learner (policy, normalizer, optimizer).
+    pub fn learner(&self) -> &Learner {
+        &self.learner
+    }
+    /// The envs of the current stage.
+    pub fn envs(&self) -> &VecEnv {
+        &self.vec
+    }
+    /// The schedule.
+    pub fn schedule(&self) -> &Schedule {
+        &self.schedule
+    }
+    /// Env steps so far.
+    pub fn step(&self) -> u64 {
+        self.step
+    }
+    /// Updates so far.
+    pub fn updates(&self) -> u64 {
+        self.update
+    }
+    /// Whether the step budget is spent.
+    pub fn finished(&self) -> bool {
+        self.update >= self.total_updates
+    }
+    /// Rows written to metrics.csv so far (resumed ones included).
+    pub fn history(&self) -> &[MetricsRow] {
+        &self.history
+    }
 
-    let bar = progress_bar(opts.progress, config.train.total_steps, step);
-    let session = Instant::now();
-    let mut learner_s = 0.0;
-    let mut prev_dones = vec![false; n];
-    let mut interrupted = false;
-    let divergences_before = meta
-        .as_ref()
-        .and_then(|m| m.extra.get("divergences"))
-        .and_then(|d| d.parse::<u64>().ok())
-        .unwrap_or(0);
+    /// Moves to the next stage: regenerates the scene at the new N and
+    /// rebuilds the envs on it; the policy, optimizer and normalizers carry
+    /// on (the observation layout does not depend on N).
+    pub fn advance_stage(&mut self) -> Result<()> {
+        self.divergences_before += self.vec.divergences();
+        self.schedule.advance(self.step);
+        self.vec = Self::build_envs(&self.config, &self.run, &self.schedule, self.update)?;
+        self.prev_dones.iter_mut().for_each(|d| *d = true);
+        self.learner.observe_obs(self.vec.obs());
+        Ok(())
+    }
 
-    while update < total_updates {
+    /// Collects one rollout, updates the policy and appends a metrics row.
+    pub fn run_update(&mut self) -> Result<MetricsRow> {
+        let ppo = self.config.ppo.clone();
+        let n = ppo.num_envs;
+        let obs_dim = self.vec.obs_dim();
         let t0 = Instant::now();
         let mut tally = EpisodeTally::default();
         let mut infer_s = 0.0;
-        buffer.clear();
+        self.buffer.clear();
         for _ in 0..ppo.num_steps {
             let ti = Instant::now();
-            let act = learner.act(vec.obs(), false)?;
+            let act = self.learner.act(self.vec.obs(), false)?;
             infer_s += ti.elapsed().as_secs_f64();
-            let infos = vec.step(&act.actions)?;
+            let infos = self.vec.step(&act.actions)?;
             let rewards: Vec<f32> = infos.iter().map(|i| i.reward as f32).collect();
             let dones: Vec<bool> = infos.iter().map(|i| i.done()).collect();
             let cut: Vec<usize> = (0..n)
@@ -138,39 +219,42 @@ pub fn train(config: &Config, run: &RunDir, opts: &TrainOptions) -> Result<Train
                     tally.add(e);
                 }
             }
-            let mut scaled = learner.scale_rewards(&rewards, &dones);
+            let mut scaled = self.learner.scale_rewards(&rewards, &dones);
             if !cut.is_empty() {
                 // Time-limit cuts are not terminal: bootstrap with the value
                 // of the episode's last observation.
+                let final_obs = self.vec.final_obs();
                 let rows: Vec<f32> = cut
                     .iter()
-                    .flat_map(|&i| vec.final_obs()[i * obs_dim..(i + 1) * obs_dim].iter().copied())
+                    .flat_map(|&i| final_obs[i * obs_dim..(i + 1) * obs_dim].iter().copied())
                     .collect();
                 let ti = Instant::now();
-                let v = learner.values(&rows)?;
+                let v = self.learner.values(&rows)?;
                 infer_s += ti.elapsed().as_secs_f64();
                 for (&i, v) in cut.iter().zip(v) {
                     scaled[i] += (ppo.gamma as f32) * v;
                 }
             }
-            buffer.push(&act.norm_obs, &act.actions, &act.log_probs, &scaled, &prev_dones, &act.values)?;
-            prev_dones = dones;
-            learner.observe_obs(vec.obs());
+            self.buffer
+                .push(&act.norm_obs, &act.actions, &act.log_probs, &scaled, &self.prev_dones, &act.values)?;
+            self.prev_dones = dones;
+            self.learner.observe_obs(self.vec.obs());
         }
         let rollout_s = t0.elapsed().as_secs_f64();
-        let last_values = learner.values(vec.obs())?;
-        buffer.compute_gae(&last_values, &prev_dones, ppo.gamma, ppo.gae_lambda)?;
-        let stats = learner.update(&buffer, update as f64 / total_updates as f64)?;
-        learner_s += infer_s + stats.learner_time_s;
-        step += batch;
-        update += 1;
-
-        let divergences = divergences_before + vec.divergences();
+        let last_values = self.learner.values(self.vec.obs())?;
+        self.buffer
+            .compute_gae(&last_values, &self.prev_dones, ppo.gamma, ppo.gae_lambda)?;
+        let progress = self.update as f64 / self.total_updates as f64;
+        let stats = self.learner.update(&self.buffer, progress)?;
+        self.learner_s += infer_s + stats.learner_time_s;
+        let batch = ppo.batch_size() as u64;
+        self.step += batch;
+        self.update += 1;
         let row = MetricsRow {
-            step,
-            wall_s: wall_offset + session.elapsed().as_secs_f64(),
-            stage,
-            segments,
+            step: self.step,
+            wall_s: self.wall_s(),
+            stage: self.schedule.stage(),
+            segments: self.schedule.segments(),
             episodes: tally.episodes(),
             mean_return: tally.mean_return(),
             success_rate: tally.success_rate(),
@@ -185,50 +269,97 @@ pub fn train(config: &Config, run: &RunDir, opts: &TrainOptions) -> Result<Train
             steps_per_s: batch as f64 / t0.elapsed().as_secs_f64(),
             rollout_s,
             learner_s: stats.learner_time_s,
-            divergences,
+            divergences: self.divergences_before + self.vec.divergences(),
         };
-        metrics.append(&row)?;
-        history.push(row.clone());
-        bar.set_position(step.min(config.train.total_steps));
+        self.metrics.append(&row)?;
+        self.history.push(row.clone());
+        Ok(row)
+    }
+
+    fn wall_s(&self) -> f64 {
+        self.wall_offset_s + self.session.elapsed().as_secs_f64()
+    }
+
+    /// Writes a checkpoint of the current state (atomically) and prunes old ones.
+    pub fn checkpoint(&self) -> Result<()> {
+        let mut meta = CheckpointMeta {
+            step: self.step,
+            update: self.update,
+            stage: self.schedule.stage(),
+            segments: self.schedule.segments(),
+            ..Default::default()
+        };
+        let wall = self.history.last().map_or(self.wall_s(), |r| r.wall_s);
+        meta.extra.insert(META_WALL.into(), wall.to_string());
+        meta.extra.insert(
+            META_DIVERGENCES.into(),
+            (self.divergences_before + self.vec.divergences()).to_string(),
+        );
+        meta.extra
+            .insert(META_STAGE_START.into(), self.schedule.stage_start_step().to_string());
+        meta.extra.insert("task".into(), self.config.task.name().into());
+        self.learner.save(&self.run.checkpoint_path(self.update), &meta)?;
+        self.run.prune_checkpoints(self.config.train.keep_checkpoints)
+    }
+
+    /// Redraws `plots/training.png`.
+    pub fn plot(&self) -> Result<()> {
+        let title = format!("{} - {}", self.config.task, self.run.root().display());
+        draw_training(&self.history, &title, &self.run.plots_dir().join("training.png"))
+    }
+}
+
+/// Trains `config` into `run`. A fresh run writes `config.yaml`; a resumed
+/// one reads its checkpoint and continues step count, metrics and schedule.
+pub fn train(config: &Config, run: &RunDir, opts: &TrainOptions) -> Result<TrainSummary> {
+    let mut t = Trainer::new(config, run, opts.resume)?;
+    let bar = progress_bar(opts.progress, config.train.total_steps, t.step());
+    let mut interrupted = false;
+    while !t.finished() {
+        let row = t.run_update()?;
+        bar.set_position(row.step.min(config.train.total_steps));
         bar.set_message(format!(
-            "N={segments} {:.0} steps/s  return {:.1}  success {:.0}%",
+            "N={} {:.0} steps/s  return {:.1}  success {:.0}%",
+            row.segments,
             row.steps_per_s,
             row.mean_return,
             100.0 * row.success_rate
         ));
-
+        let switch = t.schedule.observe(StageProgress {
+            step: row.step,
+            mean_return: row.mean_return,
+            success_rate: row.success_rate,
+        });
         interrupted = opts.interrupt.load(Ordering::SeqCst);
-        let last = update == total_updates;
-        if last || interrupted || update % config.train.checkpoint_every_updates == 0 {
-            let mut meta = CheckpointMeta {
-                step,
-                update,
-                stage,
-                segments,
-                ..Default::default()
-            };
-            meta.extra.insert(META_WALL.into(), row.wall_s.to_string());
-            meta.extra.insert("divergences".into(), divergences.to_string());
-            meta.extra.insert("task".into(), config.task.name().into());
-            learner.save(&run.checkpoint_path(update), &meta)?;
-            run.prune_checkpoints(config.train.keep_checkpoints)?;
+        let last = t.finished();
+        let u = t.updates();
+        if switch && !last {
+            t.advance_stage()?;
+            bar.println(format!(
+                "step {}: stage {} -> N = {}",
+                row.step,
+                t.schedule().stage(),
+                t.schedule().segments()
+            ));
         }
-        if last || interrupted || update % config.train.plot_every_updates == 0 {
-            let title = format!("{} - {}", config.task, run.root().display());
-            draw_training(&history, &title, &run.plots_dir().join("training.png"))?;
+        if last || interrupted || switch || u % config.train.checkpoint_every_updates == 0 {
+            t.checkpoint()?;
+        }
+        if last || interrupted || switch || u % config.train.plot_every_updates == 0 {
+            t.plot()?;
         }
         if interrupted {
             break;
         }
     }
     bar.finish_and_clear();
-    let session_s = session.elapsed().as_secs_f64();
+    let session_s = t.session.elapsed().as_secs_f64();
     Ok(TrainSummary {
-        steps: step,
-        updates: update,
-        wall_s: wall_offset + session_s,
-        learner_share: if session_s > 0.0 { learner_s / session_s } else { 0.0 },
-        last: history.last().cloned(),
+        steps: t.step(),
+        updates: t.updates(),
+        wall_s: t.wall_s(),
+        learner_share: if session_s > 0.0 { t.learner_s / session_s } else { 0.0 },
+        last: t.history().last().cloned(),
         interrupted,
     })
 }

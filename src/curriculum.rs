@@ -1,0 +1,331 @@
+//! The fidelity curriculum: a schedule of stages, each a segment count N,
+//! and the rule that says when to move to the next.
+//!
+//! Two rules. *Fixed*: each stage gets a share of the step budget.
+//! *Adaptive*: leave a stage when the training episodes' success rate
+//! (smoothed over `window_updates` updates) reaches `success_threshold`, or
+//! when the smoothed return has not improved by `plateau_min_gain` over
+//! `window_updates` updates — never before `min_stage_fraction` of the
+//! budget and always by `max_stage_fraction`. Both fractions are of the
+//! whole budget, so every stage is reached within `--steps`; the last stage
+//! takes what is left.
+
+use serde::{Deserialize, Serialize};
+
+/// When to switch stages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SwitchRule {
+    /// A fixed share of the budget per stage (`stage_fractions`).
+    Fixed,
+    /// On a success threshold or a plateau, within min/max stage lengths.
+    Adaptive,
+}
+
+/// The `curriculum:` section of a config.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CurriculumConfig {
+    /// Train through the stages when `--segments` is not given.
+    pub enabled: bool,
+    /// Segments per actuator of each stage, strictly rising.
+    pub stages: Vec<usize>,
+    /// fixed or adaptive.
+    pub rule: SwitchRule,
+    /// Fixed rule: share of the step budget per stage (normalized to sum 1;
+    /// one entry per stage).
+    pub stage_fractions: Vec<f64>,
+    /// Adaptive rule: smoothed training success rate (0..1) that ends a stage.
+    pub success_threshold: f64,
+    /// Adaptive rule: updates averaged for the success rate and the plateau test.
+    pub window_updates: usize,
+    /// Adaptive rule: a stage has plateaued when its smoothed return gained
+    /// less than this (return units) over the last `window_updates` updates.
+    pub plateau_min_gain: f64,
+    /// Adaptive rule: shortest stage, fraction of the whole budget.
+    pub min_stage_fraction: f64,
+    /// Adaptive rule: longest non-final stage, fraction of the whole budget.
+    pub max_stage_fraction: f64,
+}
+
+impl CurriculumConfig {
+    /// Checks the section; the message names the field.
+    pub fn validate(&self) -> Result<(), (String, String, String)> {
+        let err = |f: &str, v: String, a: &str| Err((format!("curriculum.{f}"), v, a.to_string()));
+        if self.stages.is_empty()
+            || self.stages.iter().any(|&n| n == 0 || n > crate::arm::MAX_SEGMENTS)
+            || self.stages.windows(2).any(|w| w[1] <= w[0])
+        {
+            return err(
+                "stages",
+                format!("{:?}", self.stages),
+                "a strictly rising list of segment counts in 1..=23",
+            );
+        }
+        if self.rule == SwitchRule::Fixed
+            && (self.stage_fractions.len() != self.stages.len()
+                || self.stage_fractions.iter().any(|f| !(f.is_finite() && *f > 0.0)))
+        {
+            return err(
+                "stage_fractions",
+                format!("{:?}", self.stage_fractions),
+                "one positive share per stage",
+            );
+        }
+        if !(0.0..=1.0).contains(&self.success_threshold) {
+            return err("success_threshold", self.success_threshold.to_string(), "0..=1");
+        }
+        if !(1..=10_000).contains(&self.window_updates) {
+            return err("window_updates", self.window_updates.to_string(), "1..=10000");
+        }
+        if !(self.plateau_min_gain >= 0.0 && self.plateau_min_gain.is_finite()) {
+            return err("plateau_min_gain", self.plateau_min_gain.to_string(), "x >= 0");
+        }
+        let k = (self.stages.len().max(2) - 1) as f64;
+        if !(self.min_stage_fraction >= 0.0 && self.min_stage_fraction <= self.max_stage_fraction) {
+            return err(
+                "min_stage_fraction",
+                self.min_stage_fraction.to_string(),
+                "0 <= x <= max_stage_fraction",
+            );
+        }
+        if !(self.max_stage_fraction > 0.0 && self.max_stage_fraction * k < 1.0) {
+            return err(
+                "max_stage_fraction",
+                self.max_stage_fraction.to_string(),
+                "x > 0 and (stages - 1) * x < 1, so the last stage is reached",
+            );
+        }
+        Ok(())
+    }
+}
+
+/// One update's figures the switch rule looks at.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StageProgress {
+    /// Env steps so far in the whole run.
+    pub step: u64,
+    /// Mean return of the update's finished episodes (NaN if none).
+    pub mean_return: f64,
+    /// Success rate of the update's finished episodes (NaN if none).
+    pub success_rate: f64,
+}
+
+/// Where a run is in its schedule, and the switch decision.
+#[derive(Debug, Clone)]
+pub struct Schedule {
+    config: CurriculumConfig,
+    total_steps: u64,
+    stage: usize,
+    stage_start_step: u64,
+    history: Vec<StageProgress>,
+}
+
+fn mean(xs: impl Iterator<Item = f64>) -> f64 {
+    let (s, n) = xs.filter(|x| x.is_finite()).fold((0.0, 0usize), |(s, n), x| (s + x, n + 1));
+    if n == 0 {
+        f64::NAN
+    } else {
+        s / n as f64
+    }
+}
+
+impl Schedule {
+    /// A schedule at the start of `stage`, which began at `stage_start_step`.
+    pub fn new(config: CurriculumConfig, total_steps: u64, stage: usize, stage_start_step: u64) -> Schedule {
+        Schedule {
+            stage: stage.min(config.stages.len().saturating_sub(1)),
+            config,
+            total_steps,
+            stage_start_step,
+            history: Vec::new(),
+        }
+    }
+
+    /// A one-stage schedule at constant N (no switch ever).
+    pub fn constant(segments: usize, total_steps: u64) -> Schedule {
+        let config = CurriculumConfig {
+            enabled: false,
+            stages: vec![segments],
+            rule: SwitchRule::Fixed,
+            stage_fractions: vec![1.0],
+            success_threshold: 1.0,
+            window_updates: 1,
+            plateau_min_gain: 0.0,
+            min_stage_fraction: 0.0,
+            max_stage_fraction: 0.5,
+        };
+        Schedule::new(config, total_steps, 0, 0)
+    }
+
+    /// Current stage index.
+    pub fn stage(&self) -> usize {
+        self.stage
+    }
+
+    /// Segments per actuator of the current stage.
+    pub fn segments(&self) -> usize {
+        self.config.stages[self.stage]
+    }
+
+    /// Segments of every stage.
+    pub fn stages(&self) -> &[usize] {
+        &self.config.stages
+    }
+
+    /// Step at which the current stage began.
+    pub fn stage_start_step(&self) -> u64 {
+        self.stage_start_step
+    }
+
+    /// Whether the current stage is the last.
+    pub fn is_last(&self) -> bool {
+        self.stage + 1 >= self.config.stages.len()
+    }
+
+    /// Fixed rule: the step at which the current stage ends.
+    fn fixed_end(&self) -> u64 {
+        let f = &self.config.stage_fractions;
+        let total: f64 = f.iter().sum();
+        let upto: f64 = f[..=self.stage].iter().sum();
+        (self.total_steps as f64 * upto / total).round() as u64
+    }
+
+    /// Records an update; returns true when the run should move to the next
+    /// stage now (the caller then calls [`Schedule::advance`]).
+    pub fn observe(&mut self, p: StageProgress) -> bool {
+        self.history.push(p);
+        if self.is_last() {
+            return false;
+        }
+        let in_stage = p.step.saturating_sub(self.stage_start_step) as f64;
+        let total = self.total_steps as f64;
+        match self.config.rule {
+            SwitchRule::Fixed => p.step >= self.fixed_end(),
+            SwitchRule::Adaptive => {
+                if in_stage < self.config.min_stage_fraction * total {
+                    return false;
+                }
+                if in_stage >= self.config.max_stage_fraction * total {
+                    return true;
+                }
+                let w = self.config.window_updates;
+                let h = &self.history;
+                if h.len() < w {
+                    return false;
+                }
+                let recent = &h[h.len() - w..];
+                if mean(recent.iter().map(|r| r.success_rate)) >= self.config.success_threshold {
+                    return true;
+                }
+                if h.len() < 2 * w {
+                    return false;
+                }
+                let before = mean(h[h.len() - 2 * w..h.len() - w].iter().map(|r| r.mean_return));
+                let now = mean(recent.iter().map(|r| r.mean_return));
+                now - before < self.config.plateau_min_gain
+            }
+        }
+    }
+
+    /// Moves to the next stage, starting at `step`.
+    pub fn advance(&mut self, step: u64) {
+        if !self.is_last() {
+            self.stage += 1;
+            self.stage_start_step = step;
+            self.history.clear();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn adaptive() -> CurriculumConfig {
+        CurriculumConfig {
+            enabled: true,
+            stages: vec![2, 4, 8],
+            rule: SwitchRule::Adaptive,
+            stage_fractions: vec![],
+            success_threshold: 0.8,
+            window_updates: 3,
+            plateau_min_gain: 1.0,
+            min_stage_fraction: 0.1,
+            max_stage_fraction: 0.4,
+        }
+    }
+
+    fn feed(s: &mut Schedule, step: u64, ret: f64, succ: f64) -> bool {
+        s.observe(StageProgress {
+            step,
+            mean_return: ret,
+            success_rate: succ,
+        })
+    }
+
+    #[test]
+    fn adaptive_switches_on_a_plateau_but_not_before_its_minimum() {
+        let mut s = Schedule::new(adaptive(), 1000, 0, 0);
+        // A flat return from the start: a plateau, but the minimum is 100 steps.
+        for step in (10..100).step_by(10) {
+            assert!(!feed(&mut s, step, -50.0, 0.0), "switched at {step} before the minimum");
+        }
+        assert!(feed(&mut s, 100, -50.0, 0.0), "a plateau past the minimum must switch");
+        s.advance(100);
+        assert_eq!((s.stage(), s.segments(), s.stage_start_step()), (1, 4, 100));
+        // Still improving: no switch until the maximum (400 steps into the stage).
+        let mut ret = -50.0;
+        for step in (110..500).step_by(10) {
+            ret += 5.0;
+            assert!(!feed(&mut s, step, ret, 0.0), "switched at {step} while improving");
+        }
+        assert!(feed(&mut s, 500, ret + 5.0, 0.0), "the maximum must switch");
+        s.advance(500);
+        assert!(s.is_last());
+        assert!(!feed(&mut s, 990, 0.0, 1.0), "the last stage never switches");
+    }
+
+    #[test]
+    fn adaptive_switches_on_success() {
+        let mut s = Schedule::new(adaptive(), 1000, 0, 0);
+        let mut ret = 0.0;
+        let mut switched_at = None;
+        for step in (110..400).step_by(10) {
+            ret += 10.0;
+            if feed(&mut s, step, ret, 0.9) {
+                switched_at = Some(step);
+                break;
+            }
+        }
+        assert_eq!(switched_at, Some(130), "three updates at 0.9 >= 0.8 past the minimum");
+    }
+
+    #[test]
+    fn fixed_rule_follows_its_shares_and_reaches_every_stage() {
+        let mut c = adaptive();
+        c.rule = SwitchRule::Fixed;
+        c.stage_fractions = vec![1.0, 1.0, 2.0];
+        c.validate().unwrap();
+        let mut s = Schedule::new(c, 1000, 0, 0);
+        let mut switches = vec![];
+        for step in (50..=1000).step_by(50) {
+            if feed(&mut s, step, 0.0, 0.0) {
+                switches.push(step);
+                s.advance(step);
+            }
+        }
+        assert_eq!(switches, vec![250, 500]);
+        assert_eq!(s.segments(), 8);
+    }
+
+    #[test]
+    fn invalid_sections_name_their_field() {
+        let mut c = adaptive();
+        c.stages = vec![4, 2];
+        assert_eq!(c.validate().unwrap_err().0, "curriculum.stages");
+        let mut c = adaptive();
+        c.max_stage_fraction = 0.6;
+        assert_eq!(c.validate().unwrap_err().0, "curriculum.max_stage_fraction");
+    }
+}
