@@ -53,7 +53,10 @@ impl CurriculumConfig {
     pub fn validate(&self) -> Result<(), (String, String, String)> {
         let err = |f: &str, v: String, a: &str| Err((format!("curriculum.{f}"), v, a.to_string()));
         if self.stages.is_empty()
-            || self.stages.iter().any(|&n| n == 0 || n > crate::arm::MAX_SEGMENTS)
+            || self
+                .stages
+                .iter()
+                .any(|&n| n == 0 || n > crate::arm::MAX_SEGMENTS)
             || self.stages.windows(2).any(|w| w[1] <= w[0])
         {
             return err(
@@ -64,7 +67,10 @@ impl CurriculumConfig {
         }
         if self.rule == SwitchRule::Fixed
             && (self.stage_fractions.len() != self.stages.len()
-                || self.stage_fractions.iter().any(|f| !(f.is_finite() && *f > 0.0)))
+                || self
+                    .stage_fractions
+                    .iter()
+                    .any(|f| !(f.is_finite() && *f > 0.0)))
         {
             return err(
                 "stage_fractions",
@@ -73,13 +79,25 @@ impl CurriculumConfig {
             );
         }
         if !(0.0..=1.0).contains(&self.success_threshold) {
-            return err("success_threshold", self.success_threshold.to_string(), "0..=1");
+            return err(
+                "success_threshold",
+                self.success_threshold.to_string(),
+                "0..=1",
+            );
         }
         if !(1..=10_000).contains(&self.window_updates) {
-            return err("window_updates", self.window_updates.to_string(), "1..=10000");
+            return err(
+                "window_updates",
+                self.window_updates.to_string(),
+                "1..=10000",
+            );
         }
         if !(self.plateau_min_gain >= 0.0 && self.plateau_min_gain.is_finite()) {
-            return err("plateau_min_gain", self.plateau_min_gain.to_string(), "x >= 0");
+            return err(
+                "plateau_min_gain",
+                self.plateau_min_gain.to_string(),
+                "x >= 0",
+            );
         }
         let k = (self.stages.len().max(2) - 1) as f64;
         if !(self.min_stage_fraction >= 0.0 && self.min_stage_fraction <= self.max_stage_fraction) {
@@ -122,7 +140,9 @@ pub struct Schedule {
 }
 
 fn mean(xs: impl Iterator<Item = f64>) -> f64 {
-    let (s, n) = xs.filter(|x| x.is_finite()).fold((0.0, 0usize), |(s, n), x| (s + x, n + 1));
+    let (s, n) = xs
+        .filter(|x| x.is_finite())
+        .fold((0.0, 0usize), |(s, n), x| (s + x, n + 1));
     if n == 0 {
         f64::NAN
     } else {
@@ -132,7 +152,12 @@ fn mean(xs: impl Iterator<Item = f64>) -> f64 {
 
 impl Schedule {
     /// A schedule at the start of `stage`, which began at `stage_start_step`.
-    pub fn new(config: CurriculumConfig, total_steps: u64, stage: usize, stage_start_step: u64) -> Schedule {
+    pub fn new(
+        config: CurriculumConfig,
+        total_steps: u64,
+        stage: usize,
+        stage_start_step: u64,
+    ) -> Schedule {
         Schedule {
             stage: stage.min(config.stages.len().saturating_sub(1)),
             config,
@@ -221,7 +246,11 @@ impl Schedule {
                 if h.len() < 2 * w {
                     return false;
                 }
-                let before = mean(h[h.len() - 2 * w..h.len() - w].iter().map(|r| r.mean_return));
+                let before = mean(
+                    h[h.len() - 2 * w..h.len() - w]
+                        .iter()
+                        .map(|r| r.mean_return),
+                );
                 let now = mean(recent.iter().map(|r| r.mean_return));
                 now - before < self.config.plateau_min_gain
             }
@@ -269,21 +298,33 @@ mod tests {
         let mut s = Schedule::new(adaptive(), 1000, 0, 0);
         // A flat return from the start: a plateau, but the minimum is 100 steps.
         for step in (10..100).step_by(10) {
-            assert!(!feed(&mut s, step, -50.0, 0.0), "switched at {step} before the minimum");
+            assert!(
+                !feed(&mut s, step, -50.0, 0.0),
+                "switched at {step} before the minimum"
+            );
         }
-        assert!(feed(&mut s, 100, -50.0, 0.0), "a plateau past the minimum must switch");
+        assert!(
+            feed(&mut s, 100, -50.0, 0.0),
+            "a plateau past the minimum must switch"
+        );
         s.advance(100);
         assert_eq!((s.stage(), s.segments(), s.stage_start_step()), (1, 4, 100));
         // Still improving: no switch until the maximum (400 steps into the stage).
         let mut ret = -50.0;
         for step in (110..500).step_by(10) {
             ret += 5.0;
-            assert!(!feed(&mut s, step, ret, 0.0), "switched at {step} while improving");
+            assert!(
+                !feed(&mut s, step, ret, 0.0),
+                "switched at {step} while improving"
+            );
         }
         assert!(feed(&mut s, 500, ret + 5.0, 0.0), "the maximum must switch");
         s.advance(500);
         assert!(s.is_last());
-        assert!(!feed(&mut s, 990, 0.0, 1.0), "the last stage never switches");
+        assert!(
+            !feed(&mut s, 990, 0.0, 1.0),
+            "the last stage never switches"
+        );
     }
 
     #[test]
@@ -298,7 +339,11 @@ mod tests {
                 break;
             }
         }
-        assert_eq!(switched_at, Some(130), "three updates at 0.9 >= 0.8 past the minimum");
+        assert_eq!(
+            switched_at,
+            Some(130),
+            "three updates at 0.9 >= 0.8 past the minimum"
+        );
     }
 
     #[test]

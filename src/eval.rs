@@ -45,9 +45,9 @@ pub fn load_policy(run: &Path, checkpoint: Option<&Path>) -> Result<LoadedPolicy
     let config = Config::load(&dir.config_path(), None)?;
     let path = match checkpoint {
         Some(p) => p.to_path_buf(),
-        None => dir.latest_checkpoint()?.ok_or_else(|| {
-            Error::Usage(format!("{} has no checkpoint yet", run.display()))
-        })?,
+        None => dir
+            .latest_checkpoint()?
+            .ok_or_else(|| Error::Usage(format!("{} has no checkpoint yet", run.display())))?,
     };
     let dim = config.task.layout().dim();
     let (learner, meta) = Learner::load(&path, &config.ppo, dim, config.arm.actuators)?;
@@ -69,6 +69,22 @@ pub fn evaluate(
     seed: u64,
     threads: usize,
 ) -> Result<EvalReport> {
+    evaluate_with(config, segments, episodes, seed, threads, |obs| {
+        Ok(learner.act(obs, true)?.actions)
+    })
+}
+
+/// Like [`evaluate`] with any actor: `act` maps the envs' observations
+/// (`n * obs_dim`) to actions (`n * act_dim`). The same seed gives the same
+/// episodes (targets, starts) whatever the actor.
+pub fn evaluate_with(
+    config: &Config,
+    segments: usize,
+    episodes: usize,
+    seed: u64,
+    threads: usize,
+    mut act: impl FnMut(&[f32]) -> Result<Vec<f32>>,
+) -> Result<EvalReport> {
     if episodes == 0 {
         return Err(Error::Usage("--episodes must be at least 1".into()));
     }
@@ -80,8 +96,8 @@ pub fn evaluate(
     let mut done = vec![0usize; n];
     let (mut ret, mut succ, mut dist) = (0.0, 0usize, 0.0);
     while done.iter().zip(&quota).any(|(d, q)| d < q) {
-        let act = learner.act(vec.obs(), true)?;
-        let infos = vec.step(&act.actions)?;
+        let actions = act(vec.obs())?;
+        let infos = vec.step(&actions)?;
         for (i, info) in infos.iter().enumerate() {
             if let Some(e) = &info.episode {
                 if done[i] < quota[i] {

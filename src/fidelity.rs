@@ -87,7 +87,8 @@ fn run_path(config: &Config, segments: usize, actions: &[[f32; 4]]) -> Result<Pa
         env.step(a, &mut obs, &mut fin)?;
         path.backbone.extend_from_slice(env.backbone_pos_m());
         if let Some(r) = &block_range {
-            path.block.push([obs[r.start] as f64, obs[r.start + 1] as f64]);
+            path.block
+                .push([obs[r.start] as f64, obs[r.start + 1] as f64]);
         }
     }
     path.divergences = env.divergences();
@@ -130,7 +131,10 @@ pub fn measure(
     let actions = random_actions(seed, steps);
     let run = run_path(&candidate, segments, &actions)?;
     let mut diverged = run.divergences > 0;
-    let (rms, max) = errors_mm(&run.backbone, &run_path(&reference, segments, &actions)?.backbone);
+    let (rms, max) = errors_mm(
+        &run.backbone,
+        &run_path(&reference, segments, &actions)?.backbone,
+    );
     let (mut block_rms, mut block_max, mut travel) = (None, None, None);
     if config.task == TaskKind::BlockPush {
         let push = scripted_push(steps);
@@ -140,13 +144,15 @@ pub fn measure(
         let (br, bm) = errors_mm(&c.block, &r.block);
         block_rms = Some(br);
         block_max = Some(bm);
-        travel = r.block.last().zip(r.block.first()).map(|(last, first)| {
-            errors_mm(&[*last], &[*first]).0
-        });
+        travel = r
+            .block
+            .last()
+            .zip(r.block.first())
+            .map(|(last, first)| errors_mm(&[*last], &[*first]).0);
     }
     let within = |r: f64, m: f64| r <= MAX_RMS_MM && m <= MAX_ERROR_MM;
-    let faithful = !diverged
-        && within(rms, max) && block_rms.zip(block_max).is_none_or(|(r, m)| within(r, m));
+    let faithful =
+        !diverged && within(rms, max) && block_rms.zip(block_max).is_none_or(|(r, m)| within(r, m));
     Ok(FidelityReport {
         task: config.task.name().into(),
         segments,

@@ -4,20 +4,20 @@
 use clap::{Parser, Subcommand};
 use complexity_curriculum::arm::MAX_SEGMENTS;
 use complexity_curriculum::commands::bench_env::bench_env;
-use complexity_curriculum::commands::mjcf::{write_mjcf, COMMITTED_SEGMENTS};
-use complexity_curriculum::config::Config;
-use complexity_curriculum::mujoco::Integrator;
-use complexity_curriculum::task::TaskKind;
 use complexity_curriculum::commands::export::{export, random_actor, Actor};
+use complexity_curriculum::commands::mjcf::{write_mjcf, COMMITTED_SEGMENTS};
 use complexity_curriculum::commands::timestamp::utc_timestamp;
-use complexity_curriculum::record::{read_recording, render_recording, RenderOptions};
+use complexity_curriculum::config::Config;
 use complexity_curriculum::eval::{evaluate, load_policy};
+use complexity_curriculum::mujoco::Integrator;
+use complexity_curriculum::record::{read_recording, render_recording, RenderOptions};
 use complexity_curriculum::run::RunDir;
+use complexity_curriculum::task::TaskKind;
 use complexity_curriculum::train::{train, TrainOptions};
 use complexity_curriculum::{Error, Result};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-use std::path::PathBuf;
 
 #[derive(Parser)]
 #[command(
@@ -308,7 +308,14 @@ fn run(cli: Cli) -> Result<()> {
         } => {
             let mut policy = load_policy(&run, checkpoint.as_deref())?;
             let segments = segments.unwrap_or(policy.meta.segments.max(1));
-            let r = evaluate(&policy.config, &mut policy.learner, segments, episodes as usize, seed, threads as usize)?;
+            let r = evaluate(
+                &policy.config,
+                &mut policy.learner,
+                segments,
+                episodes as usize,
+                seed,
+                threads as usize,
+            )?;
             println!(
                 "{} at N={}: success {:.1}% over {} episodes, mean return {:.1}, mean final distance {:.2} cm (checkpoint {}, step {})",
                 r.task,
@@ -320,7 +327,10 @@ fn run(cli: Cli) -> Result<()> {
                 policy.checkpoint.display(),
                 policy.meta.step
             );
-            println!("{}", serde_json::to_string(&r).map_err(|e| Error::Usage(e.to_string()))?);
+            println!(
+                "{}",
+                serde_json::to_string(&r).map_err(|e| Error::Usage(e.to_string()))?
+            );
             Ok(())
         }
         Command::Export {
@@ -337,9 +347,17 @@ fn run(cli: Cli) -> Result<()> {
                 let task = task.ok_or_else(|| Error::Usage("--random needs --task".into()))?;
                 let cfg = Config::default_for(task);
                 let mut actor = random_actor(seed);
-                export(&cfg, &mut actor, segments.unwrap_or(5), episodes as usize, seed, &out)?
+                export(
+                    &cfg,
+                    &mut actor,
+                    segments.unwrap_or(5),
+                    episodes as usize,
+                    seed,
+                    &out,
+                )?
             } else {
-                let run = run.ok_or_else(|| Error::Usage("--run or --random is required".into()))?;
+                let run =
+                    run.ok_or_else(|| Error::Usage("--run or --random is required".into()))?;
                 let mut policy = load_policy(&run, checkpoint.as_deref())?;
                 let n = segments.unwrap_or(policy.meta.segments.max(1));
                 let mut actor = Actor::Policy(&mut policy.learner);
@@ -376,7 +394,14 @@ fn run(cli: Cli) -> Result<()> {
                 (None, None) => return Err(Error::Usage("--in or --run is required".into())),
             };
             let rec = read_recording(&input)?;
-            let r = render_recording(&rec, &out, &RenderOptions { episode, every: every as usize })?;
+            let r = render_recording(
+                &rec,
+                &out,
+                &RenderOptions {
+                    episode,
+                    every: every as usize,
+                },
+            )?;
             println!(
                 "drew {} frames and {} from episode {} of {}",
                 r.frames.len(),
@@ -396,7 +421,8 @@ fn run(cli: Cli) -> Result<()> {
         } => {
             let config = load_config(task, config.as_ref())?;
             let integrator = integrator.unwrap_or(config.physics_for(segments).integrator);
-            let r = complexity_curriculum::fidelity::measure(&config, segments, dt, integrator, seed)?;
+            let r =
+                complexity_curriculum::fidelity::measure(&config, segments, dt, integrator, seed)?;
             println!(
                 "{} N={} dt {} s {}: backbone RMS {:.4} mm, max {:.4} mm{} -> {}",
                 r.task,
@@ -406,11 +432,23 @@ fn run(cli: Cli) -> Result<()> {
                 r.backbone_rms_mm,
                 r.backbone_max_mm,
                 r.block_rms_mm
-                    .map(|b| format!("; block RMS {b:.4} mm, max {:.4} mm, travel {:.1} mm", r.block_max_mm.unwrap_or(0.0), r.block_travel_mm.unwrap_or(0.0)))
+                    .map(|b| format!(
+                        "; block RMS {b:.4} mm, max {:.4} mm, travel {:.1} mm",
+                        r.block_max_mm.unwrap_or(0.0),
+                        r.block_travel_mm.unwrap_or(0.0)
+                    ))
                     .unwrap_or_default(),
-                if r.faithful { "faithful" } else { "NOT faithful" }
+                if r.faithful {
+                    "faithful"
+                } else {
+                    "NOT faithful"
+                }
             );
-            println!("{}", serde_json::to_string(&r).map_err(|e| complexity_curriculum::Error::Usage(e.to_string()))?);
+            println!(
+                "{}",
+                serde_json::to_string(&r)
+                    .map_err(|e| complexity_curriculum::Error::Usage(e.to_string()))?
+            );
             Ok(())
         }
         Command::BenchEnv {

@@ -129,11 +129,25 @@ fn export_random_then_render_and_a_truncated_recording_is_an_error() {
     let dir = tempfile::tempdir().unwrap();
     let mcap = dir.path().join("push.mcap");
     let out = bin()
-        .args(["export", "--random", "--task", "block_push", "--segments", "2", "--episodes", "2", "--out"])
+        .args([
+            "export",
+            "--random",
+            "--task",
+            "block_push",
+            "--segments",
+            "2",
+            "--episodes",
+            "2",
+            "--out",
+        ])
         .arg(&mcap)
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(String::from_utf8_lossy(&out.stdout).contains("400 messages"));
     let rec = complexity_curriculum::record::read_recording(&mcap).unwrap();
     assert_eq!(rec.episodes.len(), 2);
@@ -142,14 +156,30 @@ fn export_random_then_render_and_a_truncated_recording_is_an_error() {
     assert_eq!(rec.episodes[0].frames[0].arm_points_m.len(), 10);
 
     let frames = dir.path().join("frames");
-    let out = bin().args(["render", "--in"]).arg(&mcap).arg("--out").arg(&frames).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = bin()
+        .args(["render", "--in"])
+        .arg(&mcap)
+        .arg("--out")
+        .arg(&frames)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(frames.join("ep000_filmstrip.png").metadata().unwrap().len() > 10_000);
 
     let bytes = std::fs::read(&mcap).unwrap();
     let cut = dir.path().join("cut.mcap");
     std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
-    let out = bin().args(["render", "--in"]).arg(&cut).arg("--out").arg(dir.path().join("x")).output().unwrap();
+    let out = bin()
+        .args(["render", "--in"])
+        .arg(&cut)
+        .arg("--out")
+        .arg(dir.path().join("x"))
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && !err.contains("panicked"), "{err}");
     assert!(err.contains("cut.mcap"), "{err}");

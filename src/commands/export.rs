@@ -64,7 +64,9 @@ pub fn export(
         loop {
             let action: Vec<f32> = match actor {
                 Actor::Policy(learner) => learner.act(&obs, true)?.actions,
-                Actor::Random(rng) => (0..model.act_dim()).map(|_| rng.gen_range(-1.0..=1.0)).collect(),
+                Actor::Random(rng) => (0..model.act_dim())
+                    .map(|_| rng.gen_range(-1.0..=1.0))
+                    .collect(),
             };
             let info = env.step_held(&action, &mut obs);
             let frame = scene_frame(&mut env)?;
@@ -78,7 +80,10 @@ pub fn export(
                     .into_iter()
                     .map(|(name, v)| (name.to_string(), v.iter().map(|&x| f64::from(x)).collect()))
                     .collect(),
-                action: action.iter().map(|&a| f64::from(a.clamp(-1.0, 1.0))).collect(),
+                action: action
+                    .iter()
+                    .map(|&a| f64::from(a.clamp(-1.0, 1.0)))
+                    .collect(),
                 applied_torque_n_m: env.applied_torque_n_m().to_vec(),
                 reward: info.reward,
                 success: info.success,

@@ -180,7 +180,12 @@ impl Env {
     /// ramping the applied torques toward it within the physics steps.
     /// When the episode ends, `final_obs` gets its last observation, the env
     /// resets and `obs` gets the new episode's first one.
-    pub fn step(&mut self, action: &[f32], obs: &mut [f32], final_obs: &mut [f32]) -> Result<StepInfo> {
+    pub fn step(
+        &mut self,
+        action: &[f32],
+        obs: &mut [f32],
+        final_obs: &mut [f32],
+    ) -> Result<StepInfo> {
         let info = self.step_held(action, obs);
         if info.done() {
             final_obs.copy_from_slice(obs);
@@ -200,9 +205,18 @@ impl Env {
         let max_step = m.torque_step_n_m;
         let mut diverged = false;
         for _ in 0..m.substeps {
-            for (a, (&ctrl, applied)) in m.ctrl_index.iter().zip(self.applied_n_m.iter_mut()).enumerate() {
+            for (a, (&ctrl, applied)) in m
+                .ctrl_index
+                .iter()
+                .zip(self.applied_n_m.iter_mut())
+                .enumerate()
+            {
                 let cmd = action.get(a).copied().unwrap_or(0.0);
-                let cmd = if cmd.is_finite() { cmd.clamp(-1.0, 1.0) } else { 0.0 };
+                let cmd = if cmd.is_finite() {
+                    cmd.clamp(-1.0, 1.0)
+                } else {
+                    0.0
+                };
                 let target = f64::from(cmd) * m.max_torque_n_m;
                 *applied += (target - *applied).clamp(-max_step, max_step);
                 self.data.ctrl_mut()[ctrl] = *applied;
@@ -214,7 +228,12 @@ impl Env {
             }
         }
         if !diverged {
-            diverged = !self.data.qpos().iter().chain(self.data.qvel()).all(|x| x.is_finite());
+            diverged = !self
+                .data
+                .qpos()
+                .iter()
+                .chain(self.data.qvel())
+                .all(|x| x.is_finite());
         }
         self.step_in_episode += 1;
         self.observe(obs);
@@ -222,7 +241,8 @@ impl Env {
         let reward = if diverged { 0.0 } else { eval.reward };
         self.episode_return += reward;
         let terminated = !diverged && eval.terminated;
-        let truncated = diverged || (!terminated && self.step_in_episode >= m.config.env.episode_steps);
+        let truncated =
+            diverged || (!terminated && self.step_in_episode >= m.config.env.episode_steps);
         let mut info = StepInfo {
             reward,
             terminated,

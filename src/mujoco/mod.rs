@@ -40,7 +40,9 @@ pub fn library_version() -> i32 {
 pub const HEADER_VERSION: u32 = ffi::mjVERSION_HEADER;
 
 /// Physics integrators MuJoCo 2.2 offers.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize, clap::ValueEnum,
+)]
 #[serde(rename_all = "lowercase")]
 #[value(rename_all = "lowercase")]
 pub enum Integrator {

@@ -59,7 +59,10 @@ pub struct MetricsWriter {
 impl MetricsWriter {
     /// Opens `path` for appending; writes the header when the file is new.
     pub fn open(path: &Path) -> Result<MetricsWriter> {
-        let existed = path.exists() && std::fs::metadata(path).map(|m| m.len() > 0).unwrap_or(false);
+        let existed = path.exists()
+            && std::fs::metadata(path)
+                .map(|m| m.len() > 0)
+                .unwrap_or(false);
         let mut file = std::fs::OpenOptions::new()
             .create(true)
             .append(true)
@@ -126,7 +129,8 @@ impl MetricsRow {
 
 /// Reads every row of a metrics file.
 pub fn read_metrics(path: &Path) -> Result<Vec<MetricsRow>> {
-    let mut r = csv::Reader::from_path(path).map_err(|e| Error::Usage(format!("{}: {e}", path.display())))?;
+    let mut r = csv::Reader::from_path(path)
+        .map_err(|e| Error::Usage(format!("{}: {e}", path.display())))?;
     r.deserialize()
         .collect::<std::result::Result<Vec<MetricsRow>, _>>()
         .map_err(|e| Error::Usage(format!("{}: {e}", path.display())))
@@ -136,7 +140,10 @@ pub fn read_metrics(path: &Path) -> Result<Vec<MetricsRow>> {
 /// the file atomically, so a resumed run continues without a gap or repeat.
 pub fn truncate_metrics(path: &Path, step: u64) -> Result<Vec<MetricsRow>> {
     let rows: Vec<MetricsRow> = if path.exists() {
-        read_metrics(path)?.into_iter().filter(|r| r.step <= step).collect()
+        read_metrics(path)?
+            .into_iter()
+            .filter(|r| r.step <= step)
+            .collect()
     } else {
         Vec::new()
     };

@@ -45,7 +45,12 @@ impl RunDir {
         let dir = RunDir {
             root: root.to_path_buf(),
         };
-        for d in [dir.root.clone(), dir.mjcf_dir(), dir.checkpoints_dir(), dir.plots_dir()] {
+        for d in [
+            dir.root.clone(),
+            dir.mjcf_dir(),
+            dir.checkpoints_dir(),
+            dir.plots_dir(),
+        ] {
             fsutil::create_dir_all(&d)?;
         }
         Ok(dir)
@@ -91,11 +96,13 @@ impl RunDir {
     }
     /// The scene file of curriculum stage `stage` at `segments`.
     pub fn stage_mjcf_path(&self, stage: usize, segments: usize) -> PathBuf {
-        self.mjcf_dir().join(format!("stage-{stage}-n{segments:02}.xml"))
+        self.mjcf_dir()
+            .join(format!("stage-{stage}-n{segments:02}.xml"))
     }
     /// The checkpoint written after update `update`.
     pub fn checkpoint_path(&self, update: u64) -> PathBuf {
-        self.checkpoints_dir().join(format!("update-{update:06}.safetensors"))
+        self.checkpoints_dir()
+            .join(format!("update-{update:06}.safetensors"))
     }
 
     /// Checkpoints, oldest first.

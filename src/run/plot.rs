@@ -30,7 +30,11 @@ fn plot_err(path: &Path, e: impl std::fmt::Display) -> Error {
 type Series = Vec<(usize, Vec<(f64, f64)>)>;
 
 /// Splits (x, y) points into runs of equal segment count.
-fn runs(rows: &[MetricsRow], x: impl Fn(&MetricsRow) -> f64, y: impl Fn(&MetricsRow) -> f64) -> Series {
+fn runs(
+    rows: &[MetricsRow],
+    x: impl Fn(&MetricsRow) -> f64,
+    y: impl Fn(&MetricsRow) -> f64,
+) -> Series {
     let mut out: Series = Vec::new();
     for r in rows {
         let (px, py) = (x(r), y(r));
@@ -113,8 +117,9 @@ fn panel<DB: DrawingBackend>(
             .draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2)))
             .map_err(|e| e.to_string())?;
         if labelled.insert(*n) {
-            s.label(format!("N = {n}"))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+            s.label(format!("N = {n}")).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+            });
         }
     }
     chart
@@ -135,17 +140,42 @@ pub fn draw_training(rows: &[MetricsRow], title: &str, path: &Path) -> Result<()
         let root = BitMapBackend::new(&tmp, PLOT_SIZE_PX).into_drawing_area();
         root.fill(&WHITE).map_err(|e| plot_err(path, e))?;
         let (top, body) = root.split_vertically(40);
-        top.titled(title, ("sans-serif", 24)).map_err(|e| plot_err(path, e))?;
+        top.titled(title, ("sans-serif", 24))
+            .map_err(|e| plot_err(path, e))?;
         let areas = body.split_evenly((2, 2));
         let step = |r: &MetricsRow| r.step as f64;
         let wall = |r: &MetricsRow| r.wall_s;
         let ret = |r: &MetricsRow| r.mean_return;
         let succ = |r: &MetricsRow| r.success_rate;
         let specs: [(&str, &str, &str, Series, Option<(f64, f64)>); 4] = [
-            ("mean return vs steps", "env steps", "return", runs(rows, step, ret), None),
-            ("success rate vs steps", "env steps", "success", runs(rows, step, succ), Some((0.0, 1.0))),
-            ("mean return vs wall time", "wall time (s)", "return", runs(rows, wall, ret), None),
-            ("success rate vs wall time", "wall time (s)", "success", runs(rows, wall, succ), Some((0.0, 1.0))),
+            (
+                "mean return vs steps",
+                "env steps",
+                "return",
+                runs(rows, step, ret),
+                None,
+            ),
+            (
+                "success rate vs steps",
+                "env steps",
+                "success",
+                runs(rows, step, succ),
+                Some((0.0, 1.0)),
+            ),
+            (
+                "mean return vs wall time",
+                "wall time (s)",
+                "return",
+                runs(rows, wall, ret),
+                None,
+            ),
+            (
+                "success rate vs wall time",
+                "wall time (s)",
+                "success",
+                runs(rows, wall, succ),
+                Some((0.0, 1.0)),
+            ),
         ];
         for (area, (t, xl, yl, series, yr)) in areas.iter().zip(specs.iter()) {
             panel(area, t, xl, yl, series, *yr).map_err(|e| plot_err(path, e))?;

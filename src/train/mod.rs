@@ -100,14 +100,24 @@ impl Trainer {
                     run.root().display()
                 )))
             }
-            (false, _) => (Learner::new(obs_dim, act_dim, ppo, config.train.seed)?, None),
+            (false, _) => (
+                Learner::new(obs_dim, act_dim, ppo, config.train.seed)?,
+                None,
+            ),
         };
         let extra = |k: &str| meta.as_ref().and_then(|m| m.extra.get(k)).cloned();
         let (step, update) = meta.as_ref().map_or((0, 0), |m| (m.step, m.update));
         let stage = meta.as_ref().map_or(0, |m| m.stage);
-        let stage_start = extra(META_STAGE_START).and_then(|s| s.parse().ok()).unwrap_or(0);
+        let stage_start = extra(META_STAGE_START)
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(0);
         let schedule = if config.curriculum.enabled {
-            Schedule::new(config.curriculum.clone(), config.train.total_steps, stage, stage_start)
+            Schedule::new(
+                config.curriculum.clone(),
+                config.train.total_steps,
+                stage,
+                stage_start,
+            )
         } else {
             Schedule::constant(config.train.segments, config.train.total_steps)
         };
@@ -124,7 +134,9 @@ impl Trainer {
             total_updates: config.train.total_steps.div_ceil(ppo.batch_size() as u64),
             buffer: RolloutBuffer::new(ppo.num_steps, n, obs_dim, act_dim),
             wall_offset_s: extra(META_WALL).and_then(|w| w.parse().ok()).unwrap_or(0.0),
-            divergences_before: extra(META_DIVERGENCES).and_then(|d| d.parse().ok()).unwrap_or(0),
+            divergences_before: extra(META_DIVERGENCES)
+                .and_then(|d| d.parse().ok())
+                .unwrap_or(0),
             config: config.clone(),
             run: run.clone(),
             learner,
@@ -144,7 +156,12 @@ impl Trainer {
 
     /// Builds the current stage's scene (writing it into the run folder),
     /// settles it and starts fresh episodes on it.
-    fn build_envs(config: &Config, run: &RunDir, schedule: &Schedule, update: u64) -> Result<VecEnv> {
+    fn build_envs(
+        config: &Config,
+        run: &RunDir,
+        schedule: &Schedule,
+        update: u64,
+    ) -> Result<VecEnv> {
         let (stage, segments) = (schedule.stage(), schedule.segments());
         let model = EnvModel::build(config, segments)?;
         fsutil::write_atomic(&run.stage_mjcf_path(stage, segments), model.xml.as_bytes())?;
@@ -235,8 +252,14 @@ impl Trainer {
                     scaled[i] += (ppo.gamma as f32) * v;
                 }
             }
-            self.buffer
-                .push(&act.norm_obs, &act.actions, &act.log_probs, &scaled, &self.prev_dones, &act.values)?;
+            self.buffer.push(
+                &act.norm_obs,
+                &act.actions,
+                &act.log_probs,
+                &scaled,
+                &self.prev_dones,
+                &act.values,
+            )?;
             self.prev_dones = dones;
             self.learner.observe_obs(self.vec.obs());
         }
@@ -295,17 +318,26 @@ impl Trainer {
             META_DIVERGENCES.into(),
             (self.divergences_before + self.vec.divergences()).to_string(),
         );
+        meta.extra.insert(
+            META_STAGE_START.into(),
+            self.schedule.stage_start_step().to_string(),
+        );
         meta.extra
-            .insert(META_STAGE_START.into(), self.schedule.stage_start_step().to_string());
-        meta.extra.insert("task".into(), self.config.task.name().into());
-        self.learner.save(&self.run.checkpoint_path(self.update), &meta)?;
-        self.run.prune_checkpoints(self.config.train.keep_checkpoints)
+            .insert("task".into(), self.config.task.name().into());
+        self.learner
+            .save(&self.run.checkpoint_path(self.update), &meta)?;
+        self.run
+            .prune_checkpoints(self.config.train.keep_checkpoints)
     }
 
     /// Redraws `plots/training.png`.
     pub fn plot(&self) -> Result<()> {
         let title = format!("{} - {}", self.config.task, self.run.root().display());
-        draw_training(&self.history, &title, &self.run.plots_dir().join("training.png"))
+        draw_training(
+            &self.history,
+            &title,
+            &self.run.plots_dir().join("training.png"),
+        )
     }
 }
 
@@ -358,7 +390,11 @@ pub fn train(config: &Config, run: &RunDir, opts: &TrainOptions) -> Result<Train
         steps: t.step(),
         updates: t.updates(),
         wall_s: t.wall_s(),
-        learner_share: if session_s > 0.0 { t.learner_s / session_s } else { 0.0 },
+        learner_share: if session_s > 0.0 {
+            t.learner_s / session_s
+        } else {
+            0.0
+        },
         last: t.history().last().cloned(),
         interrupted,
     })
@@ -369,9 +405,11 @@ fn progress_bar(show: bool, total: u64, at: u64) -> ProgressBar {
         return ProgressBar::hidden();
     }
     let bar = ProgressBar::new(total);
-    let style = ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} steps (eta {eta}) {msg}")
-        .unwrap_or_else(|_| ProgressStyle::default_bar())
-        .progress_chars("=> ");
+    let style = ProgressStyle::with_template(
+        "{elapsed_precise} [{bar:30}] {pos}/{len} steps (eta {eta}) {msg}",
+    )
+    .unwrap_or_else(|_| ProgressStyle::default_bar())
+    .progress_chars("=> ");
     bar.set_style(style);
     bar.set_position(at);
     bar

@@ -1,0 +1,2 @@
+env:
+  torque_rate_per_s: 20.0

@@ -1,0 +1,221 @@
+//! Training runs as a user relies on them: stages, switches, resume, and
+//! learning progress. Small budgets, release build.
+
+use complexity_curriculum::config::Config;
+use complexity_curriculum::curriculum::SwitchRule;
+use complexity_curriculum::eval::{evaluate, evaluate_with};
+use complexity_curriculum::run::{read_metrics, RunDir};
+use complexity_curriculum::task::TaskKind;
+use complexity_curriculum::train::{train, TrainOptions, Trainer};
+use rand::{Rng, SeedableRng};
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+/// A tiny reaching run: 4 envs x 32 steps per update, fixed 3-stage schedule.
+fn tiny_config() -> Config {
+    let mut c = Config::default_for(TaskKind::PlanarReach);
+    c.ppo.num_envs = 4;
+    c.ppo.num_steps = 32;
+    c.ppo.num_minibatches = 2;
+    c.ppo.update_epochs = 2;
+    c.ppo.actor_hidden = vec![16, 16];
+    c.ppo.critic_hidden = vec![16, 16];
+    c.train.total_steps = 128 * 6;
+    c.train.env_threads = 1;
+    c.train.checkpoint_every_updates = 1;
+    c.train.keep_checkpoints = 100;
+    c.curriculum.stages = vec![1, 2, 3];
+    c.curriculum.rule = SwitchRule::Fixed;
+    c.curriculum.stage_fractions = vec![1.0, 1.0, 1.0];
+    c.validate().unwrap();
+    c
+}
+
+fn opts(resume: bool) -> TrainOptions {
+    TrainOptions {
+        resume,
+        progress: false,
+        interrupt: Arc::new(AtomicBool::new(false)),
+    }
+}
+
+#[test]
+fn a_short_curriculum_visits_rising_stages_and_leaves_one_scene_per_stage() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = RunDir::create(&dir.path().join("run")).unwrap();
+    let summary = train(&tiny_config(), &run, &opts(false)).unwrap();
+    assert_eq!(summary.steps, 768);
+    let rows = read_metrics(&run.metrics_path()).unwrap();
+    assert_eq!(rows.len(), 6);
+    let segments: Vec<usize> = rows.iter().map(|r| r.segments).collect();
+    assert_eq!(
+        segments,
+        vec![1, 1, 2, 2, 3, 3],
+        "stages must rise in order"
+    );
+    let mut scenes: Vec<String> = std::fs::read_dir(run.mjcf_dir())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    scenes.sort();
+    assert_eq!(
+        scenes,
+        ["stage-0-n01.xml", "stage-1-n02.xml", "stage-2-n03.xml"]
+    );
+    let scene = std::fs::read_to_string(run.stage_mjcf_path(2, 3)).unwrap();
+    assert!(scene.contains("N = 3 segments per actuator"));
+    assert!(
+        run.plots_dir()
+            .join("training.png")
+            .metadata()
+            .unwrap()
+            .len()
+            > 10_000
+    );
+    assert!(run.config_path().is_file());
+}
+
+fn params(t: &Trainer) -> Vec<Vec<f32>> {
+    let mut out: Vec<Vec<f32>> = t
+        .learner()
+        .policy()
+        .named_vars()
+        .iter()
+        .map(|(_, v)| {
+            v.as_tensor()
+                .flatten_all()
+                .unwrap()
+                .to_vec1::<f32>()
+                .unwrap()
+        })
+        .collect();
+    out.push(
+        t.learner()
+            .obs_rms()
+            .mean
+            .iter()
+            .map(|&m| m as f32)
+            .collect(),
+    );
+    out
+}
+
+#[test]
+fn a_stage_switch_keeps_policy_optimizer_and_normalizer() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = RunDir::create(&dir.path().join("run")).unwrap();
+    let mut t = Trainer::new(&tiny_config(), &run, false).unwrap();
+    t.run_update().unwrap();
+    let before = params(&t);
+    let adam_before = t.learner().adam().clone();
+    let learner_before: *const _ = t.learner();
+    assert_eq!(t.envs().env_model().segments, 1);
+    t.advance_stage().unwrap();
+    assert_eq!(
+        t.envs().env_model().segments,
+        2,
+        "the envs run on the new scene"
+    );
+    assert!(
+        std::ptr::eq(learner_before, t.learner()),
+        "the learner is the same object"
+    );
+    // The switch itself changes no weight; only the normalizer saw the new
+    // reset observations, and it still holds the old statistics plus those.
+    let after = params(&t);
+    assert_eq!(before[..before.len() - 1], after[..after.len() - 1]);
+    assert_eq!(
+        &adam_before,
+        t.learner().adam(),
+        "optimizer state carries over"
+    );
+    let row = t.run_update().unwrap();
+    assert_eq!(row.segments, 2);
+    assert_eq!(row.stage, 1);
+}
+
+#[test]
+fn resume_in_the_middle_of_a_stage_continues_at_the_same_n_step_and_metrics() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = RunDir::create(&dir.path().join("run")).unwrap();
+    let config = tiny_config();
+    {
+        // Stop in the middle of stage 1 (after update 3 of 6), as Ctrl-C would.
+        let interrupted = TrainOptions {
+            interrupt: Arc::new(AtomicBool::new(false)),
+            ..opts(false)
+        };
+        let mut t = Trainer::new(&config, &run, interrupted.resume).unwrap();
+        for _ in 0..2 {
+            t.run_update().unwrap();
+        }
+        t.advance_stage().unwrap();
+        t.run_update().unwrap();
+        t.checkpoint().unwrap();
+        // One more update after the checkpoint is lost work, as after a kill.
+        t.run_update().unwrap();
+    }
+    let t = Trainer::new(&config, &run, true).unwrap();
+    assert_eq!(t.step(), 3 * 128);
+    assert_eq!(t.schedule().stage(), 1);
+    assert_eq!(t.envs().env_model().segments, 2);
+    assert_eq!(t.history().len(), 3, "rows past the checkpoint are dropped");
+    drop(t);
+    let summary = train(&config, &run, &opts(true)).unwrap();
+    assert_eq!(summary.steps, 768);
+    let rows = read_metrics(&run.metrics_path()).unwrap();
+    let steps: Vec<u64> = rows.iter().map(|r| r.step).collect();
+    assert_eq!(
+        steps,
+        vec![128, 256, 384, 512, 640, 768],
+        "no gap, no repeat"
+    );
+    assert!(
+        rows.windows(2).all(|w| w[1].wall_s >= w[0].wall_s),
+        "wall time continues"
+    );
+    assert_eq!(rows.last().unwrap().segments, 3);
+}
+
+#[test]
+fn a_short_reaching_run_beats_random_actions() {
+    // The quick variant: the ramp relaxed so torques follow actions at once.
+    let mut c = Config::default_for(TaskKind::PlanarReach);
+    c.env.torque_rate_per_s = 20.0;
+    c.curriculum.enabled = false;
+    c.train.segments = 2;
+    c.train.total_steps = 40_960;
+    c.train.env_threads = 2;
+    c.train.checkpoint_every_updates = 100;
+    c.validate().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let run = RunDir::create(&dir.path().join("run")).unwrap();
+    let mut t = Trainer::new(&c, &run, false).unwrap();
+    while !t.finished() {
+        t.run_update().unwrap();
+    }
+    t.checkpoint().unwrap();
+    drop(t);
+    let mut policy = complexity_curriculum::eval::load_policy(run.root(), None).unwrap();
+    let trained = evaluate(&c, &mut policy.learner, 2, 32, 99, 2).unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let random = evaluate_with(&c, 2, 32, 99, 2, |obs| {
+        Ok((0..obs.len() / 88 * 4)
+            .map(|_| rng.gen_range(-1.0..=1.0))
+            .collect())
+    })
+    .unwrap();
+    println!(
+        "trained: return {:.0}, distance {:.2} cm, success {:.2}; random: return {:.0}, distance {:.2} cm",
+        trained.mean_return, trained.mean_final_distance_cm, trained.success_rate, random.mean_return, random.mean_final_distance_cm
+    );
+    // Measured (seed 0, 40k steps): trained -1651 / 3.7 cm against random
+    // -6464 / 6.6 cm; the margins below leave room for platform drift.
+    assert!(
+        trained.mean_return > random.mean_return + 1500.0,
+        "trained {} vs random {}",
+        trained.mean_return,
+        random.mean_return
+    );
+    assert!(trained.mean_final_distance_cm < 0.75 * random.mean_final_distance_cm);
+}
