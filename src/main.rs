@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand};
 use complexity_curriculum::arm::MAX_SEGMENTS;
 use complexity_curriculum::commands::bench_env::bench_env;
+use complexity_curriculum::commands::compare::compare;
 use complexity_curriculum::commands::export::{export, random_actor, Actor};
 use complexity_curriculum::commands::mjcf::{write_mjcf, COMMITTED_SEGMENTS};
 use complexity_curriculum::commands::timestamp::utc_timestamp;
@@ -98,6 +99,33 @@ enum Command {
         /// Env worker threads.
         #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..=256))]
         threads: u64,
+    },
+    /// Print a task's observation layout (field, indices, meaning) as markdown.
+    Layout {
+        /// Task.
+        #[arg(long, value_enum)]
+        task: TaskKind,
+    },
+    /// Curriculum vs constant top-N training, same seeds, side by side.
+    Compare {
+        /// Task.
+        #[arg(long, value_enum)]
+        task: TaskKind,
+        /// Seeds per arm (0..seeds).
+        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=100))]
+        seeds: u64,
+        /// Env steps per run.
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+        steps: u64,
+        /// Evaluation episodes at the top N.
+        #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..=10_000))]
+        episodes: u64,
+        /// Config file merged over the task's defaults.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Output folder (default runs/compare-<task>-<UTC timestamp>).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Record rollouts as MCAP (open in Foxglove: 3D panel, topic /scene).
     Export {
@@ -331,6 +359,36 @@ fn run(cli: Cli) -> Result<()> {
                 "{}",
                 serde_json::to_string(&r).map_err(|e| Error::Usage(e.to_string()))?
             );
+            Ok(())
+        }
+        Command::Layout { task } => {
+            print!("{}", task.layout().markdown_table());
+            Ok(())
+        }
+        Command::Compare {
+            task,
+            seeds,
+            steps,
+            episodes,
+            config,
+            out,
+        } => {
+            let cfg = load_config(task, config.as_ref())?;
+            let out = out.unwrap_or_else(|| {
+                PathBuf::from("runs").join(format!("compare-{}-{}", task.name(), utc_timestamp()))
+            });
+            let interrupt = Arc::new(AtomicBool::new(false));
+            let flag = interrupt.clone();
+            let _ = ctrlc::set_handler(move || {
+                if flag.swap(true, Ordering::SeqCst) {
+                    std::process::exit(130);
+                }
+                eprintln!("\nCtrl-C: finishing the current update and stopping");
+            });
+            compare(&cfg, seeds, steps, &out, episodes as usize, interrupt)?;
+            let md = std::fs::read_to_string(out.join("compare.md")).map_err(|e| Error::io("read", out.join("compare.md"), e))?;
+            println!("{md}");
+            println!("wrote {}", out.display());
             Ok(())
         }
         Command::Export {

@@ -326,3 +326,15 @@ fn a_diverging_simulation_is_truncated_counted_and_reset() {
     assert!(diverged > 0, "the absurd torque never diverged");
     assert_eq!(v.divergences(), diverged);
 }
+
+#[test]
+fn the_readme_observation_tables_are_the_declared_layouts() {
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    for task in TaskKind::ALL {
+        let table = task.layout().markdown_table();
+        assert!(
+            readme.contains(&table),
+            "README's {task} table differs from the layout; paste:\n{table}"
+        );
+    }
+}

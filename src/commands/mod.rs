@@ -1,6 +1,8 @@
 //! Every CLI command as a library function (main.rs only parses and prints).
 
 pub mod bench_env;
+pub mod compare;
+mod compare_plot;
 pub mod export;
 pub mod mjcf;
 pub mod timestamp;

@@ -1,0 +1,151 @@
+//! The comparison's figures, in the thesis's style: normalized return
+//! against steps and against wall time with a 90% line, and segments
+//! against steps.
+
+use super::compare::Normalizer;
+use crate::error::{Error, Result};
+use crate::run::MetricsRow;
+use plotters::prelude::*;
+use std::path::Path;
+
+const CURRICULUM: RGBColor = RGBColor(31, 119, 180);
+const BASELINE: RGBColor = RGBColor(255, 127, 14);
+
+fn err(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::Usage(format!("cannot draw {}: {e}", path.display()))
+}
+
+fn colour(arm: &str) -> RGBColor {
+    if arm == "curriculum" {
+        CURRICULUM
+    } else {
+        BASELINE
+    }
+}
+
+/// One figure of several lines, with an optional horizontal reference line.
+fn figure(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    lines: &[(String, RGBColor, Vec<(f64, f64)>)],
+    reference: Option<f64>,
+) -> Result<()> {
+    let (mut x1, mut y0, mut y1) = (1.0f64, f64::MAX, f64::MIN);
+    for (_, _, pts) in lines {
+        for &(x, y) in pts {
+            x1 = x1.max(x);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+    }
+    if let Some(r) = reference {
+        y0 = y0.min(r);
+        y1 = y1.max(r);
+    }
+    if y0 > y1 {
+        (y0, y1) = (0.0, 1.0);
+    }
+    let pad = 0.05 * (y1 - y0).max(1e-9);
+    let tmp = path.with_extension("tmp.png");
+    {
+        let root = BitMapBackend::new(&tmp, (900, 600)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(path, e))?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 22))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..x1, (y0 - pad)..(y1 + pad))
+            .map_err(|e| err(path, e))?;
+        chart
+            .configure_mesh()
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .draw()
+            .map_err(|e| err(path, e))?;
+        let mut labelled = std::collections::BTreeSet::new();
+        for (label, c, pts) in lines {
+            let c = *c;
+            let s = chart
+                .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
+                .map_err(|e| err(path, e))?;
+            if labelled.insert(label.clone()) {
+                s.label(label.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+            }
+        }
+        if let Some(r) = reference {
+            chart
+                .draw_series(LineSeries::new(vec![(0.0, r), (x1, r)], BLACK.mix(0.6).stroke_width(1)))
+                .map_err(|e| err(path, e))?
+                .label("90% of max return")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.6)));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::LowerRight)
+            .draw()
+            .map_err(|e| err(path, e))?;
+        root.present().map_err(|e| err(path, e))?;
+    }
+    std::fs::rename(&tmp, path).map_err(|e| Error::io("write", path, e))
+}
+
+/// Draws the three comparison figures into `out`.
+pub fn draw_compare(
+    runs: &[(String, u64, Vec<MetricsRow>)],
+    smooth: &[Vec<(u64, f64, f64)>],
+    norm: &Normalizer,
+    task: &str,
+    out: &Path,
+) -> Result<()> {
+    let label = |arm: &str| arm.to_string();
+    let by_steps: Vec<_> = runs
+        .iter()
+        .zip(smooth)
+        .map(|((arm, _, _), s)| (label(arm), colour(arm), s.iter().map(|p| (p.0 as f64, norm.apply(p.2))).collect()))
+        .collect();
+    let by_wall: Vec<_> = runs
+        .iter()
+        .zip(smooth)
+        .map(|((arm, _, _), s)| (label(arm), colour(arm), s.iter().map(|p| (p.1, norm.apply(p.2))).collect()))
+        .collect();
+    let segments: Vec<_> = runs
+        .iter()
+        .map(|(arm, _, rows)| {
+            (
+                label(arm),
+                colour(arm),
+                rows.iter().map(|r| (r.step as f64, r.segments as f64)).collect(),
+            )
+        })
+        .collect();
+    figure(
+        &out.join("return_vs_steps.png"),
+        &format!("{task}: normalized return vs steps"),
+        "env steps",
+        "normalized return",
+        &by_steps,
+        Some(0.9),
+    )?;
+    figure(
+        &out.join("return_vs_wall.png"),
+        &format!("{task}: normalized return vs wall time"),
+        "wall time (s)",
+        "normalized return",
+        &by_wall,
+        Some(0.9),
+    )?;
+    figure(
+        &out.join("segments_vs_steps.png"),
+        &format!("{task}: segments per actuator vs steps"),
+        "env steps",
+        "segments N",
+        &segments,
+        None,
+    )
+}
