@@ -386,7 +386,8 @@ fn run(cli: Cli) -> Result<()> {
                 eprintln!("\nCtrl-C: finishing the current update and stopping");
             });
             compare(&cfg, seeds, steps, &out, episodes as usize, interrupt)?;
-            let md = std::fs::read_to_string(out.join("compare.md")).map_err(|e| Error::io("read", out.join("compare.md"), e))?;
+            let md = std::fs::read_to_string(out.join("compare.md"))
+                .map_err(|e| Error::io("read", out.join("compare.md"), e))?;
             println!("{md}");
             println!("wrote {}", out.display());
             Ok(())

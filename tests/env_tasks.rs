@@ -329,7 +329,8 @@ fn a_diverging_simulation_is_truncated_counted_and_reset() {
 
 #[test]
 fn the_readme_observation_tables_are_the_declared_layouts() {
-    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
     for task in TaskKind::ALL {
         let table = task.layout().markdown_table();
         assert!(

@@ -46,9 +46,17 @@ fn smoothed(rows: &[MetricsRow]) -> Vec<(u64, f64, f64)> {
     let mut out = Vec::new();
     for i in 0..rows.len() {
         let lo = i.saturating_sub(SMOOTH_UPDATES - 1);
-        let xs: Vec<f64> = rows[lo..=i].iter().map(|r| r.mean_return).filter(|x| x.is_finite()).collect();
+        let xs: Vec<f64> = rows[lo..=i]
+            .iter()
+            .map(|r| r.mean_return)
+            .filter(|x| x.is_finite())
+            .collect();
         if !xs.is_empty() {
-            out.push((rows[i].step, rows[i].wall_s, xs.iter().sum::<f64>() / xs.len() as f64));
+            out.push((
+                rows[i].step,
+                rows[i].wall_s,
+                xs.iter().sum::<f64>() / xs.len() as f64,
+            ));
         }
     }
     out
@@ -118,7 +126,10 @@ pub fn compare(
             c.train.segments = top_n;
             let dir = out.join(format!("{arm}-seed{seed}"));
             let run = RunDir::create(&dir)?;
-            eprintln!("compare: training {arm} seed {seed} ({steps} steps) into {}", dir.display());
+            eprintln!(
+                "compare: training {arm} seed {seed} ({steps} steps) into {}",
+                dir.display()
+            );
             let opts = TrainOptions {
                 resume: false,
                 progress: true,
@@ -126,14 +137,31 @@ pub fn compare(
             };
             let summary = train(&c, &run, &opts)?;
             if summary.interrupted {
-                return Err(Error::Interrupted(format!("compare stopped during {}", dir.display())));
+                return Err(Error::Interrupted(format!(
+                    "compare stopped during {}",
+                    dir.display()
+                )));
             }
             let mut policy = load_policy(&dir, None)?;
             let eval_seed = 10_000 + seed;
-            let top = evaluate(&c, &mut policy.learner, top_n, episodes, eval_seed, c.train.env_threads)?;
+            let top = evaluate(
+                &c,
+                &mut policy.learner,
+                top_n,
+                episodes,
+                eval_seed,
+                c.train.env_threads,
+            )?;
             let mut cross = Vec::new();
             for &n in &CROSS_SEGMENTS {
-                let r = evaluate(&c, &mut policy.learner, n, episodes.min(50), eval_seed, c.train.env_threads)?;
+                let r = evaluate(
+                    &c,
+                    &mut policy.learner,
+                    n,
+                    episodes.min(50),
+                    eval_seed,
+                    c.train.env_threads,
+                )?;
                 cross.push(r.success_rate);
             }
             all_rows.push((arm.into(), seed, read_metrics(&run.metrics_path())?));
@@ -163,8 +191,16 @@ pub fn compare(
     Ok(results)
 }
 
-fn write_tables(base: &Config, top_n: usize, results: &[ArmResult], norm: &Normalizer, out: &Path) -> Result<()> {
-    let mut csv = String::from("arm,seed,wall_s,wall_to_90_s,steps_to_90,final_success_top_n,final_return_top_n");
+fn write_tables(
+    base: &Config,
+    top_n: usize,
+    results: &[ArmResult],
+    norm: &Normalizer,
+    out: &Path,
+) -> Result<()> {
+    let mut csv = String::from(
+        "arm,seed,wall_s,wall_to_90_s,steps_to_90,final_success_top_n,final_return_top_n",
+    );
     for n in CROSS_SEGMENTS {
         csv.push_str(&format!(",success_n{n}"));
     }
@@ -198,7 +234,8 @@ fn write_tables(base: &Config, top_n: usize, results: &[ArmResult], norm: &Norma
             r.seed,
             r.wall_s,
             fmt_opt(r.wall_to_90_s),
-            r.steps_to_90.map_or("not reached".into(), |s| s.to_string()),
+            r.steps_to_90
+                .map_or("not reached".into(), |s| s.to_string()),
             100.0 * r.final_success_top_n,
             r.final_return_top_n
         ));
@@ -208,18 +245,30 @@ fn write_tables(base: &Config, top_n: usize, results: &[ArmResult], norm: &Norma
     for arm in ["curriculum", "baseline"] {
         let rs: Vec<&ArmResult> = results.iter().filter(|r| r.arm == arm).collect();
         let walls: Vec<f64> = rs.iter().filter_map(|r| r.wall_to_90_s).collect();
-        let steps: Vec<f64> = rs.iter().filter_map(|r| r.steps_to_90.map(|s| s as f64)).collect();
+        let steps: Vec<f64> = rs
+            .iter()
+            .filter_map(|r| r.steps_to_90.map(|s| s as f64))
+            .collect();
         let succ: Vec<f64> = rs.iter().map(|r| r.final_success_top_n).collect();
         let (wm, ws) = mean_sd(&walls);
         let (sm, _) = mean_sd(&steps);
         let (cm, cs) = mean_sd(&succ);
+        let reached = if walls.is_empty() {
+            format!("not reached (0 of {})", rs.len())
+        } else {
+            format!(
+                "{wm:.0} ± {ws:.0} ({} of {} reached)",
+                walls.len(),
+                rs.len()
+            )
+        };
+        let steps_cell = if steps.is_empty() {
+            "-".to_string()
+        } else {
+            format!("{sm:.0}")
+        };
         md.push_str(&format!(
-            "| {arm} | {:.0} ± {:.0} ({} of {} reached) | {:.0} | {:.0}% ± {:.0} |\n",
-            wm,
-            ws,
-            walls.len(),
-            rs.len(),
-            sm,
+            "| {arm} | {reached} | {steps_cell} | {:.0}% ± {:.0} |\n",
             100.0 * cm,
             100.0 * cs
         ));
@@ -252,6 +301,8 @@ fn write_tables(base: &Config, top_n: usize, results: &[ArmResult], norm: &Norma
         }
         md.push('\n');
     }
-    md.push_str("\nFigures: `return_vs_steps.png`, `return_vs_wall.png`, `segments_vs_steps.png`.\n");
+    md.push_str(
+        "\nFigures: `return_vs_steps.png`, `return_vs_wall.png`, `segments_vs_steps.png`.\n",
+    );
     fsutil::write_atomic(&out.join("compare.md"), md.as_bytes())
 }

@@ -72,13 +72,17 @@ fn figure(
                 .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
                 .map_err(|e| err(path, e))?;
             if labelled.insert(label.clone()) {
-                s.label(label.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+                s.label(label.clone()).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                });
             }
         }
         if let Some(r) = reference {
             chart
-                .draw_series(LineSeries::new(vec![(0.0, r), (x1, r)], BLACK.mix(0.6).stroke_width(1)))
+                .draw_series(LineSeries::new(
+                    vec![(0.0, r), (x1, r)],
+                    BLACK.mix(0.6).stroke_width(1),
+                ))
                 .map_err(|e| err(path, e))?
                 .label("90% of max return")
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.6)));
@@ -107,12 +111,24 @@ pub fn draw_compare(
     let by_steps: Vec<_> = runs
         .iter()
         .zip(smooth)
-        .map(|((arm, _, _), s)| (label(arm), colour(arm), s.iter().map(|p| (p.0 as f64, norm.apply(p.2))).collect()))
+        .map(|((arm, _, _), s)| {
+            (
+                label(arm),
+                colour(arm),
+                s.iter().map(|p| (p.0 as f64, norm.apply(p.2))).collect(),
+            )
+        })
         .collect();
     let by_wall: Vec<_> = runs
         .iter()
         .zip(smooth)
-        .map(|((arm, _, _), s)| (label(arm), colour(arm), s.iter().map(|p| (p.1, norm.apply(p.2))).collect()))
+        .map(|((arm, _, _), s)| {
+            (
+                label(arm),
+                colour(arm),
+                s.iter().map(|p| (p.1, norm.apply(p.2))).collect(),
+            )
+        })
         .collect();
     let segments: Vec<_> = runs
         .iter()
@@ -120,7 +136,9 @@ pub fn draw_compare(
             (
                 label(arm),
                 colour(arm),
-                rows.iter().map(|r| (r.step as f64, r.segments as f64)).collect(),
+                rows.iter()
+                    .map(|r| (r.step as f64, r.segments as f64))
+                    .collect(),
             )
         })
         .collect();
