@@ -23,13 +23,16 @@ fn colour(arm: &str) -> RGBColor {
     }
 }
 
+/// A labelled, coloured polyline.
+type Line = (String, RGBColor, Vec<(f64, f64)>);
+
 /// One figure of several lines, with an optional horizontal reference line.
 fn figure(
     path: &Path,
     title: &str,
     x_label: &str,
     y_label: &str,
-    lines: &[(String, RGBColor, Vec<(f64, f64)>)],
+    lines: &[Line],
     reference: Option<f64>,
 ) -> Result<()> {
     let (mut x1, mut y0, mut y1) = (1.0f64, f64::MAX, f64::MIN);

@@ -15,7 +15,7 @@ pub enum Actor<'a> {
     /// The deterministic policy.
     Policy(&'a mut Learner),
     /// Uniform random actions in [-1, 1].
-    Random(ChaCha8Rng),
+    Random(Box<ChaCha8Rng>),
 }
 
 /// The scene as Foxglove draws it: arm polyline, tip, target, block. Runs
@@ -100,5 +100,5 @@ pub fn export(
 
 /// A random actor seeded for reproducible recordings.
 pub fn random_actor(seed: u64) -> Actor<'static> {
-    Actor::Random(ChaCha8Rng::seed_from_u64(seed ^ 0xA5A5))
+    Actor::Random(Box::new(ChaCha8Rng::seed_from_u64(seed ^ 0xA5A5)))
 }

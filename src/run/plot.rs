@@ -29,6 +29,9 @@ fn plot_err(path: &Path, e: impl std::fmt::Display) -> Error {
 
 type Series = Vec<(usize, Vec<(f64, f64)>)>;
 
+/// One panel: title, x label, y label, series, fixed y range.
+type PanelSpec<'a> = (&'a str, &'a str, &'a str, Series, Option<(f64, f64)>);
+
 /// Splits (x, y) points into runs of equal segment count.
 fn runs(
     rows: &[MetricsRow],
@@ -147,7 +150,7 @@ pub fn draw_training(rows: &[MetricsRow], title: &str, path: &Path) -> Result<()
         let wall = |r: &MetricsRow| r.wall_s;
         let ret = |r: &MetricsRow| r.mean_return;
         let succ = |r: &MetricsRow| r.success_rate;
-        let specs: [(&str, &str, &str, Series, Option<(f64, f64)>); 4] = [
+        let specs: [PanelSpec; 4] = [
             (
                 "mean return vs steps",
                 "env steps",
