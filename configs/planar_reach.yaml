@@ -29,11 +29,11 @@ env:
 
 # PPO (CleanRL's ppo_continuous_action names and details).
 ppo:
-  num_envs: 16                   # parallel environments per rollout
-  num_steps: 128                 # rollout length per env between updates (env steps)
-  num_minibatches: 4             # minibatches per epoch (batch 2048 -> 512 each)
-  update_epochs: 10              # passes over the rollout per update
-  learning_rate: 3.0e-4          # Adam step size at the start
+  num_envs: 32                   # parallel environments per rollout
+  num_steps: 32                  # rollout length per env between updates (env steps)
+  num_minibatches: 8             # minibatches per epoch (batch 1024 -> 128 each)
+  update_epochs: 5               # passes over the rollout per update
+  learning_rate: 1.0e-3          # Adam step size at the start
   anneal_lr: true                # decay the step size linearly to 0
   gamma: 0.99                    # discount per env step
   gae_lambda: 0.95               # GAE lambda
@@ -46,7 +46,7 @@ ppo:
   target_kl: null                # stop an update early above this KL (nats); null = never
   actor_hidden: [64, 64]         # actor hidden widths (tanh)
   critic_hidden: [64, 64]        # critic hidden widths (tanh)
-  init_log_std: 0.0              # initial log std of the Gaussian policy
+  init_log_std: -1.0             # initial log std of the Gaussian policy
   norm_obs: true                 # running observation normalization (saved with the policy)
   norm_reward: true              # scale rewards by the running return std
   obs_clip: 10.0                 # clip normalized observations to +-this

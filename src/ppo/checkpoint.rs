@@ -19,7 +19,6 @@ use candle_core::Tensor;
 use safetensors::tensor::TensorView;
 use safetensors::{Dtype, SafeTensors};
 use std::collections::{BTreeMap, HashMap};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Value of the `format` metadata key; bump when the layout changes.
@@ -399,8 +398,8 @@ fn decode(
     Ok((learner, info.meta))
 }
 
-/// Writes `bytes` through a temp file in `path`'s folder, fsync and rename,
-/// then fsyncs the folder so the rename itself is durable.
+/// Writes `bytes` atomically (see [`crate::fsutil::write_atomic_io`]),
+/// creating the folder first.
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), PpoError> {
     let io = |action: &'static str, p: &Path| {
         let p = p.to_path_buf();
@@ -414,28 +413,6 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), PpoError> {
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .ok_or_else(|| bad(path, "is not a file path"))?;
     std::fs::create_dir_all(dir).map_err(io("create folder", dir))?;
-    static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-    let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let tmp = dir.join(format!(
-        ".{}.tmp-{}-{n}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = (|| -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(io("write checkpoint", path)(e));
-    }
-    std::fs::File::open(dir)
-        .and_then(|d| d.sync_all())
-        .map_err(io("sync folder", dir))
+    crate::fsutil::write_atomic_io(path, bytes).map_err(|(action, e)| io(action, path)(e))
 }
