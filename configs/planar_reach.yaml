@@ -69,7 +69,7 @@ curriculum:
   rule: adaptive                 # fixed | adaptive
   stage_fractions: [1, 1, 1, 1, 1, 3]  # fixed rule: share of the step budget per stage
   success_threshold: 0.6         # adaptive: smoothed training success that ends a stage
-  window_updates: 5              # adaptive: updates averaged for success and plateau
+  window_updates: 15             # adaptive: updates averaged for success and plateau
   plateau_min_gain: 20.0         # adaptive: smoothed return gain (per window) below which a stage has plateaued
   min_stage_fraction: 0.03       # adaptive: shortest stage, fraction of the budget
   max_stage_fraction: 0.12       # adaptive: longest non-final stage, fraction of the budget

@@ -42,7 +42,7 @@ pub struct TrainSummary {
     /// Fraction of this session's wall time spent in the learner (action
     /// inference and PPO updates).
     pub learner_share: f64,
-    /// The last row written to metrics.csv.
+    /// The last row of metrics.csv with finished episodes (or the last row).
     pub last: Option<MetricsRow>,
     /// Whether Ctrl-C stopped the run early.
     pub interrupted: bool,
@@ -395,7 +395,13 @@ pub fn train(config: &Config, run: &RunDir, opts: &TrainOptions) -> Result<Train
         } else {
             0.0
         },
-        last: t.history().last().cloned(),
+        last: t
+            .history()
+            .iter()
+            .rev()
+            .find(|r| r.episodes > 0)
+            .or_else(|| t.history().last())
+            .cloned(),
         interrupted,
     })
 }
