@@ -5,7 +5,7 @@
 //! (`configs/<task>.yaml`), so it needs only the fields it changes; unknown
 //! keys are rejected.
 
-use crate::arm::{ArmError, ArmSpec, PhysicsOptions};
+use crate::arm::{ArmError, ArmSpec, Jacobian, PhysicsOptions, Solver};
 use crate::mujoco::Integrator;
 use crate::task::{SceneParams, TaskKind};
 use serde::{Deserialize, Serialize};
@@ -45,6 +45,17 @@ pub enum ConfigError {
         value: String,
         /// The allowed range.
         allowed: String,
+    },
+    /// `physics_dt_s: auto` asked for a scene the measured table does not
+    /// cover (its step would not be verified faithful).
+    #[error("config field physics.physics_dt_s = auto is measured for {measured_for}, but {field} differs ({value}); give a step in seconds (`complexity-curriculum fidelity --task T --segments N --sweep --config FILE` finds the largest faithful one)")]
+    AutoNotMeasured {
+        /// The field that leaves the measured scene.
+        field: String,
+        /// Its value.
+        value: String,
+        /// What the table was measured for.
+        measured_for: String,
     },
     /// The config's task differs from the one asked for.
     #[error("config is for task {found} but {wanted} was asked for")]
@@ -128,6 +139,16 @@ pub struct PhysicsConfig {
     pub solver_iterations: usize,
     /// Constraint solver tolerance.
     pub solver_tolerance: f64,
+    /// Constraint solver: pgs (default; the same block path as newton within
+    /// 0.01 mm and 1.9x the steps/s at N=20 pushing), cg or newton.
+    pub solver: Solver,
+    /// Constraint Jacobian storage: dense, sparse or auto (MuJoCo's default).
+    pub jacobian: Jacobian,
+    /// Spring-midpoint correction c of Euler's step, 0..=1: hinge damping is
+    /// written as damping + c x dt x stiffness, so the explicit spring acts
+    /// at (1-c) q_k + c q_k+1 (see [`PhysicsOptions::spring_midpoint`]). The
+    /// `auto` physics table is measured with the default 0.3.
+    pub spring_midpoint: f64,
 }
 
 /// How the environment turns actions into torques and episodes.
@@ -230,6 +251,21 @@ fn out_of_range(field: &str, value: impl ToString, allowed: impl ToString) -> Co
     }
 }
 
+/// The embedded defaults of `task`, parsed once and not validated (the
+/// validation itself compares against them).
+fn embedded_unvalidated(task: TaskKind) -> &'static Config {
+    static REACH: std::sync::OnceLock<Config> = std::sync::OnceLock::new();
+    static PUSH: std::sync::OnceLock<Config> = std::sync::OnceLock::new();
+    let cell = match task {
+        TaskKind::PlanarReach => &REACH,
+        TaskKind::BlockPush => &PUSH,
+    };
+    cell.get_or_init(|| {
+        serde_yaml::from_str(embedded_yaml(task))
+            .expect("embedded default configs parse (checked by tests)")
+    })
+}
+
 impl Config {
     /// The task's embedded defaults.
     pub fn default_for(task: TaskKind) -> Config {
@@ -305,6 +341,41 @@ impl Config {
         serde_yaml::to_string(self).expect("config serializes")
     }
 
+    /// The auto step table (`fidelity::default_physics`) was measured on the
+    /// default arm, the task's ramp and the default spring-midpoint
+    /// correction; a faster ramp or another arm moves faster or rings
+    /// higher, and the table's step could be unfaithful (measured: the
+    /// relaxed ramp of 20/s needs 0.5 ms at N=5 where the default needs
+    /// 5 ms). A slower ramp is covered: it only moves slower.
+    fn check_auto_step_is_measured(&self) -> Result<(), ConfigError> {
+        let defaults = embedded_unvalidated(self.task);
+        let measured_for = format!(
+            "the default arm, env.torque_rate_per_s <= {} and physics.spring_midpoint {}",
+            defaults.env.torque_rate_per_s, defaults.physics.spring_midpoint
+        );
+        let differs = |field: &str, value: String| ConfigError::AutoNotMeasured {
+            field: field.into(),
+            value,
+            measured_for: measured_for.clone(),
+        };
+        if self.env.torque_rate_per_s > defaults.env.torque_rate_per_s {
+            return Err(differs(
+                "env.torque_rate_per_s",
+                self.env.torque_rate_per_s.to_string(),
+            ));
+        }
+        if self.physics.spring_midpoint != defaults.physics.spring_midpoint {
+            return Err(differs(
+                "physics.spring_midpoint",
+                self.physics.spring_midpoint.to_string(),
+            ));
+        }
+        if self.arm != defaults.arm {
+            return Err(differs("arm", format!("{:?}", self.arm)));
+        }
+        Ok(())
+    }
+
     /// Checks every range; the error names the field.
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.arm.validate()?;
@@ -317,8 +388,9 @@ impl Config {
                 "0 < x <= 1",
             ));
         }
-        if let Auto::Fixed(dt) = p.physics_dt_s {
-            check_dt(dt, e.action_time_s)?;
+        match p.physics_dt_s {
+            Auto::Fixed(dt) => check_dt(dt, e.action_time_s)?,
+            Auto::Auto(_) => self.check_auto_step_is_measured()?,
         }
         if !(1..=10_000).contains(&p.solver_iterations) {
             return Err(out_of_range(
@@ -332,6 +404,13 @@ impl Config {
                 "physics.solver_tolerance",
                 p.solver_tolerance,
                 "0 <= x < 1",
+            ));
+        }
+        if !(0.0..=1.0).contains(&p.spring_midpoint) {
+            return Err(out_of_range(
+                "physics.spring_midpoint",
+                p.spring_midpoint,
+                "0 <= x <= 1",
             ));
         }
         if !(1..=100_000).contains(&e.episode_steps) {
@@ -421,7 +500,7 @@ impl Config {
         let auto = crate::fidelity::default_physics(self.task, segments);
         let mut dt = self.physics.physics_dt_s.or(auto.physics_dt_s);
         if matches!(self.physics.physics_dt_s, Auto::Auto(_)) {
-            let ratio = (self.env.action_time_s / dt).ceil().max(1.0);
+            let ratio = (self.env.action_time_s / dt - 1e-9).ceil().max(1.0);
             dt = self.env.action_time_s / ratio;
         }
         ResolvedPhysics {
@@ -446,6 +525,9 @@ impl Config {
                 disable_contacts: false,
                 solver_iterations: self.physics.solver_iterations,
                 solver_tolerance: self.physics.solver_tolerance,
+                solver: self.physics.solver,
+                jacobian: self.physics.jacobian,
+                spring_midpoint: self.physics.spring_midpoint,
             },
             gravity_factor: self.env.gravity_factor,
         }
@@ -472,12 +554,28 @@ mod tests {
     fn partial_files_override_only_their_fields() {
         let c = Config::from_yaml_over_defaults(
             TaskKind::BlockPush,
-            "env:\n  torque_rate_per_s: 2.0\n",
+            "env:\n  torque_rate_per_s: 0.5\n",
             "t",
         )
         .unwrap();
-        assert_eq!(c.env.torque_rate_per_s, 2.0);
+        assert_eq!(c.env.torque_rate_per_s, 0.5);
         assert_eq!(c.env.action_time_s, 0.01);
+    }
+
+    #[test]
+    fn auto_step_refuses_a_scene_it_was_not_measured_for() {
+        let fast = "env:\n  torque_rate_per_s: 20\n";
+        let e = Config::from_yaml_over_defaults(TaskKind::PlanarReach, fast, "t").unwrap_err();
+        assert!(matches!(e, ConfigError::AutoNotMeasured { .. }), "{e}");
+        assert!(e.to_string().contains("env.torque_rate_per_s"), "{e}");
+        // A given step is the user's choice; a slower ramp is covered.
+        let fixed = "env:\n  torque_rate_per_s: 20\nphysics:\n  physics_dt_s: 0.0005\n";
+        Config::from_yaml_over_defaults(TaskKind::PlanarReach, fixed, "t").unwrap();
+        let slow = "env:\n  torque_rate_per_s: 0.1\n";
+        Config::from_yaml_over_defaults(TaskKind::PlanarReach, slow, "t").unwrap();
+        let arm = "arm:\n  damping_time_s: 0.01\n";
+        let e = Config::from_yaml_over_defaults(TaskKind::BlockPush, arm, "t").unwrap_err();
+        assert!(e.to_string().contains("arm"), "{e}");
     }
 
     #[test]

@@ -1,6 +1,50 @@
-//! How faithful a physics setting is: the backbone's (and block's) path
-//! over a seeded episode against the same scene stepped at 0.1 ms.
+//! How faithful a physics setting is: the arm's and the block's paths under
+//! seeded action sequences against the same scene stepped at 0.1 ms, the
+//! sweep that finds the largest faithful step per N, the divergence check,
+//! and the measured table behind `physics_dt_s: auto`.
+//!
+//! # The measure
+//!
+//! The reference is the candidate's scene stepped at [`REFERENCE_DT_S`] with
+//! Euler, no spring-midpoint correction and MuJoCo's most accurate solver
+//! settings (Newton, 100 iterations, tolerance 1e-8): a cheaper solver or a
+//! larger step is judged against the same physics.
+//!
+//! **Arm** (both tasks): the 20 backbone points after every action step of
+//! [`DEFAULT_SEEDS`] seeded episodes of rate-limited random actions (a new
+//! uniform command every 0.1 s). The figure is the *worst* over the seeds,
+//! and the tolerance is 0.2 mm RMS and 0.5 mm max. Worst, not median: the
+//! free arm is damped and stable, so the error is a smooth function of the
+//! episode (seeds differ by ~2x, not by orders of magnitude); the worst seed
+//! is then a stable statistic and the tolerance a bound rather than a typical
+//! value. In pushing, seeds whose reference episode moves the block are
+//! skipped (the next seeds are used): once the arm hits the block the arm's
+//! path is chaotic (seed 0 of the first version of this measure: 0.7 mm RMS
+//! even at 1 ms, seed 1: 0.05 mm), so its error measures sensitivity to
+//! initial conditions, not the step. Contact is judged by the block.
+//!
+//! **Block** (pushing): the block centre under two scripted pushes (the whole
+//! arm sweeping into it, and the base actuator alone), over the steps until
+//! the reference block has tipped by [`BLOCK_TIP_RAD`] (45 degrees, where a
+//! cube falls over its edge). With floor friction 2 and the arm pushing at
+//! the block's centre height the cube tips rather than slides (sliding
+//! needs mu < half-width / push height ~ 1), and after tipping over it
+//! tumbles and is squeezed under the arm, which no contact stiffness
+//! resists in z: at 0.5 ms the final block position of such pushes is
+//! already off by 6-13 mm at N=2 and N=20, so no step is faithful to that
+//! part of one trajectory. Before the tip-over the block's error is smooth
+//! and first order in dt at every N. Tolerance: 1 mm RMS and 2 mm max, a
+//! tenth and a fifth of the 1 cm success radius (and below the +-3 mm start
+//! noise the policy is trained with); worst over the two pushes.
+//!
+//! Contact softness: MuJoCo's soft contacts (solref time constant 0.02 s)
+//! are what make the block error first order in dt. Elliptic cones,
+//! `impratio`, `noslip_iterations` or another solref change the reference
+//! too (the lead's push moves the block 30 mm with the defaults, 95 mm with
+//! elliptic cones, 20 mm with solref 0.05 s): they are physics changes, not
+//! step options, and are not used.
 
+use crate::arm::{Jacobian, Solver};
 use crate::config::{Auto, Config, ResolvedPhysics};
 use crate::env::{Env, EnvModel};
 use crate::error::Result;
@@ -9,6 +53,7 @@ use crate::task::TaskKind;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
+use std::sync::Arc;
 
 /// The reference physics step, s.
 pub const REFERENCE_DT_S: f64 = 1e-4;
@@ -16,6 +61,21 @@ pub const REFERENCE_DT_S: f64 = 1e-4;
 pub const MAX_RMS_MM: f64 = 0.2;
 /// Tolerance on the backbone's largest error, mm.
 pub const MAX_ERROR_MM: f64 = 0.5;
+/// Tolerance on the block's RMS error, mm (a tenth of the success radius).
+pub const BLOCK_MAX_RMS_MM: f64 = 1.0;
+/// Tolerance on the block's largest error, mm (a fifth of the success radius).
+pub const BLOCK_MAX_ERROR_MM: f64 = 2.0;
+/// The block is compared until the reference block has tipped this far, rad.
+pub const BLOCK_TIP_RAD: f64 = std::f64::consts::FRAC_PI_4;
+/// Random-action episodes the arm is judged on.
+pub const DEFAULT_SEEDS: usize = 3;
+/// The steps the sweep tries: divisors of the 10 ms action time (1 to 20
+/// physics steps per action).
+pub const SWEEP_STEPS_S: [f64; 7] = [0.01, 0.005, 0.01 / 3.0, 0.0025, 0.002, 0.001, 0.0005];
+/// A block displaced by more than this in a reference episode was touched, m.
+const TOUCH_M: f64 = 1e-5;
+/// Pushing: at most this many seeds are tried per seed wanted.
+const SEED_TRIES: usize = 6;
 
 /// Errors of one setting against the reference.
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -28,19 +88,27 @@ pub struct FidelityReport {
     pub physics_dt_s: f64,
     /// Integrator.
     pub integrator: String,
-    /// RMS distance of the 20 backbone points over all action steps, mm.
+    /// The random-action seeds the arm was judged on.
+    pub seeds: Vec<u64>,
+    /// Pushing: seeds skipped because the reference arm moved the block.
+    pub skipped_seeds: Vec<u64>,
+    /// RMS distance of the 20 backbone points over all action steps, mm
+    /// (worst seed).
     pub backbone_rms_mm: f64,
-    /// Largest distance of any backbone point at any action step, mm.
+    /// Largest distance of any backbone point at any action step, mm (worst
+    /// seed).
     pub backbone_max_mm: f64,
-    /// Pushing: RMS / max distance of the block under the scripted push, mm.
+    /// Pushing: RMS distance of the block centre until it tips, mm (worst
+    /// push).
     pub block_rms_mm: Option<f64>,
-    /// Pushing: largest block error, mm.
+    /// Pushing: largest block error until it tips, mm (worst push).
     pub block_max_mm: Option<f64>,
-    /// Pushing: how far the scripted push moved the block (reference), mm.
+    /// Pushing: the smallest distance the reference block travelled within
+    /// the compared steps of a push, mm (the scale of the block errors).
     pub block_travel_mm: Option<f64>,
-    /// The candidate diverged (MuJoCo reset the state) during the episode.
+    /// The candidate diverged (MuJoCo reset the state) during an episode.
     pub diverged: bool,
-    /// Whether the errors are within the tolerance (0.2 mm RMS, 0.5 mm max).
+    /// Whether all errors are within their tolerances and nothing diverged.
     pub faithful: bool,
 }
 
@@ -59,54 +127,83 @@ fn random_actions(seed: u64, steps: usize) -> Vec<[f32; 4]> {
         .collect()
 }
 
-/// A push that moves the block: bend the whole arm toward +lateral, the side
-/// the block lies on, at full command.
-fn scripted_push(steps: usize) -> Vec<[f32; 4]> {
-    vec![[1.0, 1.0, 0.6, 0.2]; steps]
-}
+/// The scripted pushes toward +lateral, the side the block lies on: the
+/// whole arm sweeping into it (contact with a curved arm) and the base
+/// actuator alone (contact with a straight arm).
+const PUSHES: [[f32; 4]; 2] = [[1.0, 1.0, 0.6, 0.2], [1.0, 0.0, 0.0, 0.0]];
 
+/// What one episode recorded.
 struct Path {
     backbone: Vec<[f64; 2]>,
     block: Vec<[f64; 2]>,
-    divergences: u64,
+    tilt_rad: Vec<f64>,
+    diverged: bool,
 }
 
-fn run_path(config: &Config, segments: usize, actions: &[[f32; 4]]) -> Result<Path> {
-    let model = EnvModel::build(config, segments)?;
+impl Path {
+    fn block_moved(&self) -> bool {
+        self.block.first().is_some_and(|b0| {
+            self.block
+                .iter()
+                .any(|b| (b[0] - b0[0]).hypot(b[1] - b0[1]) > TOUCH_M)
+        })
+    }
+}
+
+/// Runs `actions` from the settled state. With `stop_on_touch`, stops as
+/// soon as the block has moved (the episode will be skipped anyway).
+fn run_path(model: &Arc<EnvModel>, actions: &[[f32; 4]], stop_on_touch: bool) -> Result<Path> {
     let mut env = Env::new(model.clone(), 0, 0)?;
     let mut obs = vec![0.0f32; model.obs_dim()];
     let mut fin = obs.clone();
     env.reset(&mut obs)?;
     let block_range = model.task.layout().range("block_pos_m");
-    let mut path = Path {
-        backbone: Vec::new(),
-        block: Vec::new(),
-        divergences: 0,
+    let block_qpos = match block_range {
+        Some(_) => Some(model.model.jnt_qposadr(model.model.joint("block")?)),
+        None => None,
     };
+    let mut path = Path {
+        backbone: Vec::with_capacity(actions.len() * 20),
+        block: Vec::new(),
+        tilt_rad: Vec::new(),
+        diverged: false,
+    };
+    let start = block_range
+        .as_ref()
+        .map(|r| [f64::from(obs[r.start]), f64::from(obs[r.start + 1])]);
     for a in actions {
-        env.step(a, &mut obs, &mut fin)?;
+        let info = env.step(a, &mut obs, &mut fin)?;
+        path.diverged |= info.diverged;
         path.backbone.extend_from_slice(env.backbone_pos_m());
-        if let Some(r) = &block_range {
-            path.block
-                .push([obs[r.start] as f64, obs[r.start + 1] as f64]);
+        if let (Some(r), Some(q)) = (&block_range, block_qpos) {
+            let b = [f64::from(obs[r.start]), f64::from(obs[r.start + 1])];
+            path.block.push(b);
+            let quat = &env.data().qpos()[q + 3..q + 7];
+            // Angle between the block's z axis and the world's.
+            let cos = 1.0 - 2.0 * (quat[1] * quat[1] + quat[2] * quat[2]);
+            path.tilt_rad.push(cos.clamp(-1.0, 1.0).acos());
+            if stop_on_touch && start.is_some_and(|s| (b[0] - s[0]).hypot(b[1] - s[1]) > TOUCH_M) {
+                break;
+            }
         }
     }
-    path.divergences = env.divergences();
+    path.diverged |= env.divergences() > 0;
     Ok(path)
 }
 
+/// RMS and max distance between two point sequences, mm.
 fn errors_mm(a: &[[f64; 2]], b: &[[f64; 2]]) -> (f64, f64) {
     let d: Vec<f64> = a
         .iter()
         .zip(b)
-        .map(|(p, q)| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt() * 1e3)
+        .map(|(p, q)| (p[0] - q[0]).hypot(p[1] - q[1]) * 1e3)
         .collect();
     let rms = (d.iter().map(|x| x * x).sum::<f64>() / d.len().max(1) as f64).sqrt();
     (rms, d.iter().cloned().fold(0.0, f64::max))
 }
 
 /// A config identical to `config` but for the physics step and integrator;
-/// noise off so both runs see the same start.
+/// no start noise (both runs see the same start) and no episode end.
 fn with_physics(config: &Config, dt_s: f64, integrator: Integrator) -> Config {
     let mut c = config.clone();
     c.physics.physics_dt_s = Auto::Fixed(dt_s);
@@ -116,7 +213,164 @@ fn with_physics(config: &Config, dt_s: f64, integrator: Integrator) -> Config {
     c
 }
 
-/// Measures one setting. The episode is `config.env.episode_steps` long.
+/// The reference scene of `config`: 0.1 ms Euler, no spring-midpoint
+/// correction, Newton with MuJoCo's default iterations and tolerance.
+fn reference_config(config: &Config) -> Config {
+    let mut c = with_physics(config, REFERENCE_DT_S, Integrator::Euler);
+    c.physics.spring_midpoint = 0.0;
+    c.physics.solver = Solver::Newton;
+    c.physics.solver_iterations = 100;
+    c.physics.solver_tolerance = 1e-8;
+    c.physics.jacobian = Jacobian::Auto;
+    c
+}
+
+/// A reference push: its actions, the block path and how many steps of it
+/// are compared (until the block tips).
+struct PushRef {
+    actions: Vec<[f32; 4]>,
+    block: Vec<[f64; 2]>,
+    window: usize,
+}
+
+/// A reference random-action episode: its actions and backbone path.
+type Episode = (Vec<[f32; 4]>, Vec<[f64; 2]>);
+
+/// The reference paths of one task and N, computed once and reused for
+/// every candidate setting.
+pub struct Reference {
+    config: Config,
+    segments: usize,
+    seeds: Vec<u64>,
+    skipped: Vec<u64>,
+    episodes: Vec<Episode>,
+    pushes: Vec<PushRef>,
+}
+
+impl Reference {
+    /// Steps the reference scene of `config` at `segments` through `seeds`
+    /// random episodes starting at seed `first_seed` (pushing: skipping
+    /// seeds that touch the block) and, for pushing, the scripted pushes.
+    pub fn new(config: &Config, segments: usize, first_seed: u64, seeds: usize) -> Result<Self> {
+        let base = with_physics(config, REFERENCE_DT_S, Integrator::Euler);
+        base.validate()?;
+        let rc = reference_config(config);
+        let model = EnvModel::build(&rc, segments)?;
+        let steps = config.env.episode_steps;
+        let pushing = config.task == TaskKind::BlockPush;
+        let mut r = Reference {
+            config: config.clone(),
+            segments,
+            seeds: Vec::new(),
+            skipped: Vec::new(),
+            episodes: Vec::new(),
+            pushes: Vec::new(),
+        };
+        let tries = if pushing { seeds * SEED_TRIES } else { seeds };
+        for seed in (first_seed..).take(tries) {
+            if r.seeds.len() == seeds {
+                break;
+            }
+            let actions = random_actions(seed, steps);
+            let path = run_path(&model, &actions, pushing)?;
+            if pushing && path.block_moved() {
+                r.skipped.push(seed);
+                continue;
+            }
+            r.seeds.push(seed);
+            r.episodes.push((actions, path.backbone));
+        }
+        if r.seeds.is_empty() {
+            return Err(crate::Error::Usage(format!(
+                "fidelity: every one of seeds {first_seed}..{} touches the block",
+                first_seed + tries as u64
+            )));
+        }
+        if pushing {
+            for push in PUSHES {
+                let actions = vec![push; steps];
+                let path = run_path(&model, &actions, false)?;
+                let window = path
+                    .tilt_rad
+                    .iter()
+                    .position(|&t| t > BLOCK_TIP_RAD)
+                    .unwrap_or(path.block.len());
+                r.pushes.push(PushRef {
+                    actions,
+                    block: path.block,
+                    window,
+                });
+            }
+        }
+        Ok(r)
+    }
+
+    /// The seeds the arm is judged on.
+    pub fn seeds(&self) -> &[u64] {
+        &self.seeds
+    }
+
+    /// Judges `config`'s scene (its solver options and correction) at step
+    /// `dt_s` with `integrator` against this reference.
+    pub fn judge(&self, dt_s: f64, integrator: Integrator) -> Result<FidelityReport> {
+        self.judge_config(&self.config, dt_s, integrator)
+    }
+
+    /// Like [`Reference::judge`] but with the scene options of `config`
+    /// (same task, arm and env as the reference).
+    pub fn judge_config(
+        &self,
+        config: &Config,
+        dt_s: f64,
+        integrator: Integrator,
+    ) -> Result<FidelityReport> {
+        let candidate = with_physics(config, dt_s, integrator);
+        candidate.validate()?;
+        let model = EnvModel::build(&candidate, self.segments)?;
+        let (mut rms, mut max, mut diverged) = (0.0f64, 0.0f64, false);
+        for (actions, reference) in &self.episodes {
+            let run = run_path(&model, actions, false)?;
+            diverged |= run.diverged;
+            let (r, m) = errors_mm(&run.backbone, reference);
+            rms = rms.max(r);
+            max = max.max(m);
+        }
+        let (mut block_rms, mut block_max, mut travel) = (None, None, None);
+        for push in &self.pushes {
+            let run = run_path(&model, &push.actions, false)?;
+            diverged |= run.diverged;
+            let w = push.window.min(run.block.len());
+            let (r, m) = errors_mm(&run.block[..w], &push.block[..w]);
+            block_rms = Some(block_rms.map_or(r, |x: f64| x.max(r)));
+            block_max = Some(block_max.map_or(m, |x: f64| x.max(m)));
+            let moved = match (push.block.first(), push.block[..w].last()) {
+                (Some(a), Some(b)) => errors_mm(&[*a], &[*b]).0,
+                _ => 0.0,
+            };
+            travel = Some(travel.map_or(moved, |x: f64| x.min(moved)));
+        }
+        let arm_ok = rms <= MAX_RMS_MM && max <= MAX_ERROR_MM;
+        let block_ok = block_rms.is_none_or(|r| r <= BLOCK_MAX_RMS_MM)
+            && block_max.is_none_or(|m| m <= BLOCK_MAX_ERROR_MM);
+        Ok(FidelityReport {
+            task: self.config.task.name().into(),
+            segments: self.segments,
+            physics_dt_s: dt_s,
+            integrator: integrator.mjcf_name().into(),
+            seeds: self.seeds.clone(),
+            skipped_seeds: self.skipped.clone(),
+            backbone_rms_mm: rms,
+            backbone_max_mm: max,
+            block_rms_mm: block_rms,
+            block_max_mm: block_max,
+            block_travel_mm: travel,
+            diverged,
+            faithful: !diverged && arm_ok && block_ok,
+        })
+    }
+}
+
+/// Measures one setting on [`DEFAULT_SEEDS`] seeds starting at `seed`.
 pub fn measure(
     config: &Config,
     segments: usize,
@@ -124,56 +378,71 @@ pub fn measure(
     integrator: Integrator,
     seed: u64,
 ) -> Result<FidelityReport> {
-    let steps = config.env.episode_steps;
-    let candidate = with_physics(config, dt_s, integrator);
-    candidate.validate()?;
-    let reference = with_physics(config, REFERENCE_DT_S, Integrator::Euler);
-    let actions = random_actions(seed, steps);
-    let run = run_path(&candidate, segments, &actions)?;
-    let mut diverged = run.divergences > 0;
-    let (rms, max) = errors_mm(
-        &run.backbone,
-        &run_path(&reference, segments, &actions)?.backbone,
-    );
-    let (mut block_rms, mut block_max, mut travel) = (None, None, None);
-    if config.task == TaskKind::BlockPush {
-        let push = scripted_push(steps);
-        let c = run_path(&candidate, segments, &push)?;
-        diverged |= c.divergences > 0;
-        let r = run_path(&reference, segments, &push)?;
-        let (br, bm) = errors_mm(&c.block, &r.block);
-        block_rms = Some(br);
-        block_max = Some(bm);
-        travel = r
-            .block
-            .last()
-            .zip(r.block.first())
-            .map(|(last, first)| errors_mm(&[*last], &[*first]).0);
-    }
-    let within = |r: f64, m: f64| r <= MAX_RMS_MM && m <= MAX_ERROR_MM;
-    let faithful =
-        !diverged && within(rms, max) && block_rms.zip(block_max).is_none_or(|(r, m)| within(r, m));
-    Ok(FidelityReport {
-        task: config.task.name().into(),
-        segments,
-        physics_dt_s: dt_s,
-        integrator: integrator.mjcf_name().into(),
-        backbone_rms_mm: rms,
-        backbone_max_mm: max,
-        block_rms_mm: block_rms,
-        block_max_mm: block_max,
-        block_travel_mm: travel,
-        diverged,
-        faithful,
-    })
+    with_physics(config, dt_s, integrator).validate()?;
+    Reference::new(config, segments, seed, DEFAULT_SEEDS)?.judge(dt_s, integrator)
 }
 
-/// The measured default physics per task and N: the largest step (and its
-/// integrator) within the fidelity tolerance, from `fidelity --sweep`.
+/// The physics the config resolves to at `segments`, judged.
+pub fn measure_default(config: &Config, segments: usize, seeds: usize) -> Result<FidelityReport> {
+    let p = config.physics_for(segments);
+    Reference::new(config, segments, 0, seeds)?.judge(p.physics_dt_s, p.integrator)
+}
+
+mod sweep;
+pub use sweep::{check_divergence, fastest_faithful, sweep, DivergenceReport, SweepRow};
+
+/// The measured default physics per task and N (`fidelity --sweep`, the
+/// fastest faithful setting that also survived 1000 random episodes), for
+/// the default spring-midpoint correction 0.3.
+///
+/// Table entries are N = 1, 2, 5, 10, 15, 20 (23 is the largest N MuJoCo
+/// 2.2 parses). Between entries the entry of the next larger N is used: the
+/// arm's errors barely depend on N (its slow modes, which carry the error,
+/// converge in N), and the larger N is the stiffer scene, so its step is safe
+/// for the smaller one.
 pub fn default_physics(task: TaskKind, segments: usize) -> ResolvedPhysics {
-    let _ = (task, segments);
+    let table: &[(usize, f64)] = match task {
+        TaskKind::PlanarReach => &REACH_TABLE,
+        TaskKind::BlockPush => &PUSH_TABLE,
+    };
+    let dt = table
+        .iter()
+        .find(|(n, _)| *n >= segments)
+        .or(table.last())
+        .map_or(0.001, |(_, dt)| *dt);
     ResolvedPhysics {
-        physics_dt_s: 0.001,
+        physics_dt_s: dt,
         integrator: Integrator::Euler,
     }
 }
+
+/// Reaching: (N, step in s), Euler everywhere. Worst-seed backbone error
+/// at 5 ms (RMS / max, mm): N=2 0.065 / 0.311, N=5 0.066 / 0.313, N=10
+/// 0.066 / 0.313, N=15 0.066 / 0.313, N=20 0.066 / 0.313; 10 ms fails
+/// (0.60 mm max) at every N.
+const REACH_TABLE: [(usize, f64); 6] = [
+    (1, 0.005),
+    (2, 0.005),
+    (5, 0.005),
+    (10, 0.005),
+    (15, 0.005),
+    (20, 0.005),
+];
+/// Pushing: (N, step in s), Euler everywhere: 10/3 ms (three steps per
+/// action). 5 ms passes on seeds 0-2 (backbone max 0.463 mm) but not on
+/// seeds 20-22 (0.519 mm at N=10): too close to the 0.5 mm tolerance to be
+/// a default. Worst-seed errors at 10/3 ms (backbone RMS / max, block RMS /
+/// max, mm): N=2 0.071 / 0.311, 0.160 / 0.368; N=5 0.072 / 0.314, 0.227 /
+/// 0.472; N=10 0.072 / 0.314, 0.177 / 0.336; N=15 0.072 / 0.315, 0.257 /
+/// 0.867; N=20 0.072 / 0.315, 0.370 / 1.066 (seeds 20-22 at N=10: backbone
+/// max 0.348).
+const PUSH_TABLE: [(usize, f64); 6] = [
+    (1, PUSH_DT_S),
+    (2, PUSH_DT_S),
+    (5, PUSH_DT_S),
+    (10, PUSH_DT_S),
+    (15, PUSH_DT_S),
+    (20, PUSH_DT_S),
+];
+/// Three physics steps per 10 ms action.
+const PUSH_DT_S: f64 = 0.01 / 3.0;

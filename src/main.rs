@@ -6,6 +6,7 @@ use complexity_curriculum::arm::MAX_SEGMENTS;
 use complexity_curriculum::commands::bench_env::bench_env;
 use complexity_curriculum::commands::compare::compare;
 use complexity_curriculum::commands::export::{export, random_actor, Actor};
+use complexity_curriculum::commands::fidelity::{run_fidelity, FidelityMode};
 use complexity_curriculum::commands::mjcf::{write_mjcf, COMMITTED_SEGMENTS};
 use complexity_curriculum::commands::timestamp::utc_timestamp;
 use complexity_curriculum::config::Config;
@@ -204,15 +205,24 @@ enum Command {
         /// Segments per actuator.
         #[arg(long, value_parser = segments_arg())]
         segments: usize,
-        /// Physics step to judge, s (must divide the action time).
+        /// Physics step to judge, s (must divide the action time; the
+        /// config's step at this N when omitted).
         #[arg(long)]
-        dt: f64,
+        dt: Option<f64>,
         /// Integrator (the config's when omitted).
         #[arg(long, value_enum)]
         integrator: Option<Integrator>,
         /// Seed of the random action sequence.
         #[arg(long, default_value_t = 0)]
         seed: u64,
+        /// Judge every step dividing the action time with every integrator
+        /// and benchmark the faithful ones (minutes at N=20).
+        #[arg(long, conflicts_with_all = ["dt", "integrator"])]
+        sweep: bool,
+        /// Run this many random episodes at the config's setting and count
+        /// divergences.
+        #[arg(long, value_name = "EPISODES", conflicts_with_all = ["dt", "integrator"])]
+        divergence: Option<usize>,
         /// Config file (task defaults otherwise).
         #[arg(long)]
         config: Option<PathBuf>,
@@ -476,38 +486,26 @@ fn run(cli: Cli) -> Result<()> {
             dt,
             integrator,
             seed,
+            sweep,
+            divergence,
             config,
         } => {
             let config = load_config(task, config.as_ref())?;
-            let integrator = integrator.unwrap_or(config.physics_for(segments).integrator);
-            let r =
-                complexity_curriculum::fidelity::measure(&config, segments, dt, integrator, seed)?;
-            println!(
-                "{} N={} dt {} s {}: backbone RMS {:.4} mm, max {:.4} mm{} -> {}",
-                r.task,
-                r.segments,
-                r.physics_dt_s,
-                r.integrator,
-                r.backbone_rms_mm,
-                r.backbone_max_mm,
-                r.block_rms_mm
-                    .map(|b| format!(
-                        "; block RMS {b:.4} mm, max {:.4} mm, travel {:.1} mm",
-                        r.block_max_mm.unwrap_or(0.0),
-                        r.block_travel_mm.unwrap_or(0.0)
+            let mode = match (sweep, divergence) {
+                (true, Some(_)) => {
+                    return Err(Error::Usage(
+                        "--sweep and --divergence are separate runs: give one".into(),
                     ))
-                    .unwrap_or_default(),
-                if r.faithful {
-                    "faithful"
-                } else {
-                    "NOT faithful"
                 }
-            );
-            println!(
-                "{}",
-                serde_json::to_string(&r)
-                    .map_err(|e| complexity_curriculum::Error::Usage(e.to_string()))?
-            );
+                (true, None) => FidelityMode::Sweep,
+                (false, Some(episodes)) => FidelityMode::Divergence { episodes, seed },
+                (false, None) => FidelityMode::One {
+                    dt_s: dt,
+                    integrator,
+                    seed,
+                },
+            };
+            println!("{}", run_fidelity(&config, segments, mode)?);
             Ok(())
         }
         Command::BenchEnv {

@@ -1,6 +1,6 @@
 //! Environments behave as SoMoGym's, at every N, and reproducibly.
 
-use complexity_curriculum::config::Config;
+use complexity_curriculum::config::{Auto, Config};
 use complexity_curriculum::env::{Env, EnvModel, VecEnv};
 use complexity_curriculum::task::planar_reach::in_target_region;
 use complexity_curriculum::task::reward::{distance_bonus, is_success, push_reward, reach_reward};
@@ -184,8 +184,14 @@ fn torques_ramp_at_the_configured_rate_and_scale_with_max_torque() {
         "actions are clipped to [-1, 1]"
     );
     assert!((max - 2.86 * 5e-4 / 0.025).abs() < 1e-12);
-    // The model's controls are what the env applies.
-    assert!((env.data().ctrl()[0] - t[0]).abs() < 1e-15);
+    // The model's controls are what the env applies: each physics step the
+    // ramp's mean over that step (half a ramp step behind its end value).
+    let ramp_step = m.torque_step_n_m;
+    assert!((env.data().ctrl()[0] - (t[0] - 0.5 * ramp_step)).abs() < 1e-15);
+    assert!(
+        (env.data().ctrl()[2] - t[2]).abs() < 1e-15,
+        "settled: no ramp"
+    );
 }
 
 #[test]
@@ -302,6 +308,7 @@ fn a_diverging_simulation_is_truncated_counted_and_reset() {
     // An absurd torque: the arm blows up within the first steps.
     config.arm.max_bend_rad = 1e9;
     config.env.torque_rate_per_s = 1e3;
+    config.physics.physics_dt_s = Auto::Fixed(0.001);
     let m = EnvModel::build(&config, 2).unwrap();
     let mut v = VecEnv::new(m, 2, 1, 0).unwrap();
     v.reset().unwrap();

@@ -1,7 +1,7 @@
 //! Training runs as a user relies on them: stages, switches, resume, and
 //! learning progress. Small budgets, release build.
 
-use complexity_curriculum::config::Config;
+use complexity_curriculum::config::{Auto, Config};
 use complexity_curriculum::curriculum::SwitchRule;
 use complexity_curriculum::eval::{evaluate, evaluate_with};
 use complexity_curriculum::run::{read_metrics, RunDir};
@@ -182,6 +182,9 @@ fn a_short_reaching_run_beats_random_actions() {
     // The quick variant: the ramp relaxed so torques follow actions at once.
     let mut c = Config::default_for(TaskKind::PlanarReach);
     c.env.torque_rate_per_s = 20.0;
+    // The auto step table covers the SoMoGym ramp only; this is a learning
+    // test, so 1 ms (0.21 mm backbone RMS at this ramp) is fine.
+    c.physics.physics_dt_s = Auto::Fixed(0.001);
     c.curriculum.enabled = false;
     c.train.segments = 2;
     c.train.total_steps = 40_960;

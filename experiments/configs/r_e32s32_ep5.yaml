@@ -7,3 +7,5 @@ ppo:
   init_log_std: -1.0
   num_minibatches: 8
   update_epochs: 5
+physics:
+  physics_dt_s: 0.001   # the relaxed ramp is not covered by the auto table; 1 ms as the runs recorded here

@@ -67,7 +67,56 @@ fn scale(a: [f64; 3], s: f64) -> [f64; 3] {
     [a[0] * s, a[1] * s, a[2] * s]
 }
 
-/// Solver and integration settings written into `<option>`.
+/// Constraint solvers MuJoCo 2.2 offers (`<option solver>`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Solver {
+    /// Projected Gauss-Seidel on the dual: cheapest with few constraints
+    /// (pushing: the block's 4 floor contacts and the arm's touches).
+    Pgs,
+    /// Conjugate gradient on the primal.
+    Cg,
+    /// Newton on the primal (MuJoCo's default): factorizes an nv x nv
+    /// Hessian, a third O(nv^3) factorization per step on the arm's chain.
+    Newton,
+}
+
+impl Solver {
+    /// The MJCF attribute value.
+    pub fn mjcf_name(self) -> &'static str {
+        match self {
+            Solver::Pgs => "PGS",
+            Solver::Cg => "CG",
+            Solver::Newton => "Newton",
+        }
+    }
+}
+
+/// How MuJoCo stores constraint Jacobians (`<option jacobian>`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Jacobian {
+    /// Dense rows.
+    Dense,
+    /// Sparse rows.
+    Sparse,
+    /// Dense below 60 dofs, sparse above (MuJoCo's default).
+    Auto,
+}
+
+impl Jacobian {
+    /// The MJCF attribute value.
+    pub fn mjcf_name(self) -> &'static str {
+        match self {
+            Jacobian::Dense => "dense",
+            Jacobian::Sparse => "sparse",
+            Jacobian::Auto => "auto",
+        }
+    }
+}
+
+/// Solver and integration settings written into `<option>` (and the one
+/// step-size correction written into the hinges' damping).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PhysicsOptions {
     /// Physics time step, s.
@@ -80,6 +129,22 @@ pub struct PhysicsOptions {
     pub solver_iterations: usize,
     /// Constraint solver tolerance (MuJoCo's default 1e-8).
     pub solver_tolerance: f64,
+    /// Constraint solver (MuJoCo's default Newton).
+    pub solver: Solver,
+    /// Constraint Jacobian storage (MuJoCo's default auto).
+    pub jacobian: Jacobian,
+    /// Spring-midpoint correction `c` (0 = none): every hinge's damping is
+    /// raised by `c x timestep x stiffness`. MuJoCo's Euler integrates joint
+    /// damping implicitly but the spring explicitly; the extra damping makes
+    /// it see the spring force at `q + c dt qvel'`, i.e. at `(1-c) q_k + c
+    /// q_k+1`. c = 1/2 is the trapezoidal rule, second order for the arm's
+    /// overdamped relaxation (every mode's slow eigenvalue is -1/damping
+    /// time), but it slows the lightly damped first bending mode (4% low in
+    /// frequency at 5 ms); c = 0 leaves that mode 6% underdamped. The default
+    /// 0.3 balances the two (measured: the smallest worst-seed error of both
+    /// tasks at 5 ms). The correction vanishes as dt -> 0: the reference
+    /// (0.1 ms, c = 0) is the same physics.
+    pub spring_midpoint: f64,
 }
 
 impl Default for PhysicsOptions {
@@ -90,7 +155,19 @@ impl Default for PhysicsOptions {
             disable_contacts: false,
             solver_iterations: 100,
             solver_tolerance: 1e-8,
+            solver: Solver::Newton,
+            jacobian: Jacobian::Auto,
+            spring_midpoint: 0.0,
         }
+    }
+}
+
+impl PhysicsOptions {
+    /// The hinge damping the scene writes: the physical damping plus the
+    /// spring-midpoint correction.
+    pub fn hinge_damping(&self, disc: &Discretization) -> f64 {
+        disc.joint_damping_n_m_s_per_rad
+            + self.spring_midpoint * self.timestep_s * disc.joint_stiffness_n_m_per_rad
     }
 }
 
@@ -159,8 +236,10 @@ pub fn write_scene(scene: &SceneSpec) -> Result<String, ArmError> {
             ("timestep", num(scene.physics.timestep_s)),
             ("integrator", scene.physics.integrator.mjcf_name().into()),
             ("gravity", nums(&scene.gravity_m_s2)),
+            ("solver", scene.physics.solver.mjcf_name().into()),
             ("iterations", scene.physics.solver_iterations.to_string()),
             ("tolerance", num(scene.physics.solver_tolerance)),
+            ("jacobian", scene.physics.jacobian.mjcf_name().into()),
         ],
     );
     if scene.physics.disable_contacts {
@@ -181,7 +260,7 @@ pub fn write_scene(scene: &SceneSpec) -> Result<String, ArmError> {
             ("type", "hinge".into()),
             ("axis", nums(&axis)),
             ("stiffness", num(disc.joint_stiffness_n_m_per_rad)),
-            ("damping", num(disc.joint_damping_n_m_s_per_rad)),
+            ("damping", num(scene.physics.hinge_damping(&disc))),
             ("springref", "0".into()),
         ],
     );
@@ -287,9 +366,19 @@ fn header_lines(scene: &SceneSpec, disc: &Discretization) -> Vec<String> {
             num(arm.max_bend_rad)
         ),
         format!(
-            "Physics: dt {} s, integrator {}",
+            "Physics: dt {} s, integrator {}, solver {}{}",
             num(scene.physics.timestep_s),
-            scene.physics.integrator.mjcf_name()
+            scene.physics.integrator.mjcf_name(),
+            scene.physics.solver.mjcf_name(),
+            if scene.physics.spring_midpoint > 0.0 {
+                format!(
+                    "; hinge damping written as {} N m s/rad: + {} x dt x stiffness, the spring-midpoint correction of Euler's step (vanishes as dt -> 0)",
+                    num(scene.physics.hinge_damping(disc)),
+                    num(scene.physics.spring_midpoint)
+                )
+            } else {
+                String::new()
+            }
         ),
     ]
 }

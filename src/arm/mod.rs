@@ -7,6 +7,6 @@ mod spec;
 mod xml;
 
 pub use backbone::{uniform_fractions, Backbone};
-pub use mjcf::{write_scene, BlockSpec, PhysicsOptions, PlaneFrame, SceneSpec};
+pub use mjcf::{write_scene, BlockSpec, Jacobian, PhysicsOptions, PlaneFrame, SceneSpec, Solver};
 pub use spec::{ArmError, ArmSpec, Discretization, MAX_SEGMENTS};
 pub use xml::num as xml_num;

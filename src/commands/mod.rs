@@ -4,5 +4,6 @@ pub mod bench_env;
 pub mod compare;
 mod compare_plot;
 pub mod export;
+pub mod fidelity;
 pub mod mjcf;
 pub mod timestamp;

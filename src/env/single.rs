@@ -218,8 +218,12 @@ impl Env {
                     0.0
                 };
                 let target = f64::from(cmd) * m.max_torque_n_m;
-                *applied += (target - *applied).clamp(-max_step, max_step);
-                self.data.ctrl_mut()[ctrl] = *applied;
+                let before = *applied;
+                *applied += (target - before).clamp(-max_step, max_step);
+                // The ramp is continuous in time: a physics step applies its
+                // mean over the step, so the torque's timing does not depend
+                // on the step size (the end value would lead by dt / 2).
+                self.data.ctrl_mut()[ctrl] = 0.5 * (before + *applied);
             }
             // A MuJoCo error leaves reset data: count it as a divergence.
             if self.data.step().is_err() || self.data.warnings().diverged() {

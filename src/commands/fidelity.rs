@@ -1,0 +1,159 @@
+//! `fidelity`: one physics setting judged against the 0.1 ms reference, the
+//! sweep over every step and integrator behind the default table, and the
+//! divergence check over many random episodes.
+
+use crate::config::Config;
+use crate::error::{Error, Result};
+use crate::fidelity::{self, FidelityReport, SweepRow, DEFAULT_SEEDS};
+use crate::mujoco::Integrator;
+use indicatif::ProgressBar;
+
+/// What the command does.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FidelityMode {
+    /// Judge one step (the config's at this N when `None`) and integrator.
+    One {
+        /// Physics step, s.
+        dt_s: Option<f64>,
+        /// Integrator (the config's when `None`).
+        integrator: Option<Integrator>,
+        /// First random-action seed.
+        seed: u64,
+    },
+    /// Every step dividing the action time with every integrator.
+    Sweep,
+    /// The config's setting at this N over this many random episodes.
+    Divergence {
+        /// Episodes to run.
+        episodes: usize,
+        /// Seed of the episodes.
+        seed: u64,
+    },
+}
+
+fn json<T: serde::Serialize>(value: &T) -> Result<String> {
+    serde_json::to_string(value).map_err(|e| Error::Usage(e.to_string()))
+}
+
+/// One readable line of a report.
+pub fn summary_line(r: &FidelityReport) -> String {
+    let block = r
+        .block_rms_mm
+        .map(|b| {
+            format!(
+                "; block RMS {b:.4} mm, max {:.4} mm, travel {:.1} mm",
+                r.block_max_mm.unwrap_or(0.0),
+                r.block_travel_mm.unwrap_or(0.0)
+            )
+        })
+        .unwrap_or_default();
+    format!(
+        "{} N={} dt {} s {}: backbone RMS {:.4} mm, max {:.4} mm{block}{} -> {}",
+        r.task,
+        r.segments,
+        r.physics_dt_s,
+        r.integrator,
+        r.backbone_rms_mm,
+        r.backbone_max_mm,
+        if r.diverged { ", diverged" } else { "" },
+        if r.faithful {
+            "faithful"
+        } else {
+            "NOT faithful"
+        }
+    )
+}
+
+fn sweep_table(rows: &[SweepRow]) -> String {
+    let mut out = String::from(
+        "| dt (ms) | integrator | backbone RMS / max (mm) | block RMS / max (mm) | faithful | env steps/s |\n\
+         |---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        let f = &r.fidelity;
+        let block = match (f.block_rms_mm, f.block_max_mm) {
+            (Some(a), Some(b)) => format!("{a:.3} / {b:.3}"),
+            _ => "-".into(),
+        };
+        out.push_str(&format!(
+            "| {} | {} | {:.3} / {:.3} | {block} | {} | {} |\n",
+            xml_ms(r.physics_dt_s),
+            r.integrator.mjcf_name(),
+            f.backbone_rms_mm,
+            f.backbone_max_mm,
+            if r.faithful { "yes" } else { "no" },
+            r.env_steps_per_s.map_or("-".into(), |s| format!("{s:.0}")),
+        ));
+    }
+    out
+}
+
+/// Runs the command and returns what it prints: readable lines, then JSON
+/// lines (one per setting; the sweep ends with a `best` line).
+pub fn run_fidelity(config: &Config, segments: usize, mode: FidelityMode) -> Result<String> {
+    let physics = config.physics_for(segments);
+    match mode {
+        FidelityMode::One {
+            dt_s,
+            integrator,
+            seed,
+        } => {
+            let r = fidelity::measure(
+                config,
+                segments,
+                dt_s.unwrap_or(physics.physics_dt_s),
+                integrator.unwrap_or(physics.integrator),
+                seed,
+            )?;
+            Ok(format!("{}\n{}", summary_line(&r), json(&r)?))
+        }
+        FidelityMode::Sweep => {
+            let spinner = ProgressBar::new_spinner().with_message(format!(
+                "sweeping {} N={segments} ({DEFAULT_SEEDS} seeds against 0.1 ms)",
+                config.task
+            ));
+            spinner.enable_steady_tick(std::time::Duration::from_millis(200));
+            let rows = fidelity::sweep(config, segments, DEFAULT_SEEDS)?;
+            spinner.finish_and_clear();
+            let mut out = sweep_table(&rows);
+            for r in &rows {
+                out.push_str(&json(r)?);
+                out.push('\n');
+            }
+            let best = fidelity::fastest_faithful(&rows).map(|b| {
+                serde_json::json!({
+                    "best": true, "task": config.task.name(), "segments": segments,
+                    "physics_dt_s": b.physics_dt_s, "integrator": b.integrator,
+                    "env_steps_per_s": b.env_steps_per_s,
+                })
+            });
+            out.push_str(&json(&best)?);
+            Ok(out)
+        }
+        FidelityMode::Divergence { episodes, seed } => {
+            if episodes == 0 {
+                return Err(Error::Usage(
+                    "--divergence: episodes must be at least 1".into(),
+                ));
+            }
+            let r = fidelity::check_divergence(config, segments, episodes, seed)?;
+            Ok(format!(
+                "{} N={} dt {} s {}: {} divergences in {} episodes ({} env steps)\n{}",
+                r.task,
+                r.segments,
+                r.physics_dt_s,
+                r.integrator,
+                r.divergences,
+                r.episodes,
+                r.env_steps,
+                json(&r)?
+            ))
+        }
+    }
+}
+
+/// A step in ms with at most three decimals (10/3 ms prints as 3.333).
+fn xml_ms(dt_s: f64) -> String {
+    let s = format!("{:.3}", dt_s * 1e3);
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}

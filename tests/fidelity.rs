@@ -1,0 +1,157 @@
+//! The measured default physics is faithful, and the scene options it relies
+//! on do not change the physics.
+//!
+//! The measurements behind the table in `fidelity::default_physics` are
+//! commands and benches, not tests (minutes at N=20):
+//!
+//! ```sh
+//! complexity-curriculum fidelity --task block_push --segments 20 --sweep
+//! complexity-curriculum fidelity --task block_push --segments 20 --divergence 1000
+//! cargo bench --bench physics     # default vs 1 ms Euler, side by side
+//! cargo test --release --test fidelity -- --ignored --nocapture options_report
+//! ```
+
+use complexity_curriculum::arm::{Jacobian, Solver};
+use complexity_curriculum::config::{Auto, Config};
+use complexity_curriculum::env::EnvModel;
+use complexity_curriculum::fidelity::{
+    self, default_physics, measure_default, Reference, DEFAULT_SEEDS,
+};
+use complexity_curriculum::mujoco::{Data, Integrator};
+use complexity_curriculum::task::TaskKind;
+
+#[test]
+fn every_default_setting_is_faithful_at_n_2_10_20() {
+    for task in TaskKind::ALL {
+        let config = Config::default_for(task);
+        for n in [2, 10, 20] {
+            let r = measure_default(&config, n, DEFAULT_SEEDS).unwrap();
+            eprintln!("{}", serde_json::to_string(&r).unwrap());
+            assert!(r.faithful, "{task} N={n}: {r:?}");
+            assert!(r.seeds.len() == DEFAULT_SEEDS, "{task} N={n}: {r:?}");
+        }
+    }
+}
+
+#[test]
+fn the_table_divides_the_action_time_and_uses_the_next_larger_entry() {
+    for task in TaskKind::ALL {
+        let config = Config::default_for(task);
+        for n in 1..=complexity_curriculum::arm::MAX_SEGMENTS {
+            let p = default_physics(task, n);
+            let ratio = config.env.action_time_s / p.physics_dt_s;
+            assert!((ratio - ratio.round()).abs() < 1e-9, "{task} N={n}: {p:?}");
+            assert_eq!(config.physics_for(n).physics_dt_s, p.physics_dt_s);
+            // Between entries: never a larger step than the next larger N's.
+            let above = default_physics(task, (n + 1).min(20));
+            assert!(
+                p.physics_dt_s >= above.physics_dt_s || n >= 20,
+                "{task} N={n}"
+            );
+        }
+        assert_eq!(default_physics(task, 3), default_physics(task, 5));
+        assert_eq!(default_physics(task, 23), default_physics(task, 20));
+    }
+}
+
+#[test]
+fn the_reference_judged_against_itself_has_no_error() {
+    let config = Config::default_for(TaskKind::PlanarReach);
+    let reference = Reference::new(&config, 2, 0, 1).unwrap();
+    // The candidate keeps the config's options (PGS, spring midpoint 0.3 x
+    // 0.1 ms): at the reference step they move the backbone by under 2% of
+    // the 0.5 mm tolerance (measured 0.007 mm).
+    let r = reference
+        .judge(fidelity::REFERENCE_DT_S, Integrator::Euler)
+        .unwrap();
+    assert!(r.backbone_max_mm < 0.01, "{r:?}");
+}
+
+#[test]
+fn pgs_pushes_the_block_along_the_same_path_as_newton() {
+    // The solver is a cost option, not physics: PGS at the reference step
+    // against the Newton reference.
+    let mut config = Config::default_for(TaskKind::BlockPush);
+    config.physics.solver = Solver::Pgs;
+    config.physics.spring_midpoint = 0.0;
+    let reference = Reference::new(&config, 2, 0, 1).unwrap();
+    let r = reference
+        .judge(fidelity::REFERENCE_DT_S, Integrator::Euler)
+        .unwrap();
+    assert!(r.block_max_mm.unwrap() < 0.01, "{r:?}");
+    assert!(r.backbone_max_mm < 0.01, "{r:?}");
+}
+
+#[test]
+fn only_the_block_and_the_floor_touch_at_rest() {
+    for task in TaskKind::ALL {
+        let model = EnvModel::build(&Config::default_for(task), 5).unwrap();
+        let mut data = Data::new(model.model.clone()).unwrap();
+        model.settled.restore(&mut data);
+        data.forward().unwrap();
+        // Reaching has collisions off; pushing only the block's four floor
+        // corners (the arm lies on the floor's height but is masked out).
+        let want = if task == TaskKind::BlockPush { 4 } else { 0 };
+        assert_eq!(data.ncon(), want, "{task}");
+    }
+}
+
+fn segment_list() -> Vec<usize> {
+    std::env::var("FIDELITY_N")
+        .unwrap_or_else(|_| "2,5,10,15,20".into())
+        .split(',')
+        .filter_map(|s| s.trim().parse().ok())
+        .collect()
+}
+
+fn task_list() -> Vec<TaskKind> {
+    match std::env::var("FIDELITY_TASK").as_deref() {
+        Ok("planar_reach") => vec![TaskKind::PlanarReach],
+        Ok("block_push") => vec![TaskKind::BlockPush],
+        _ => TaskKind::ALL.to_vec(),
+    }
+}
+
+#[test]
+fn a_fixed_step_is_used_as_given() {
+    let mut config = Config::default_for(TaskKind::PlanarReach);
+    config.physics.physics_dt_s = Auto::Fixed(0.001);
+    assert_eq!(config.physics_for(20).physics_dt_s, 0.001);
+    assert_eq!(config.substeps(20), 10);
+}
+
+#[test]
+#[ignore = "minutes: the fidelity of each scene option (their speed: cargo bench --bench physics)"]
+fn options_report() {
+    for task in task_list() {
+        for n in segment_list() {
+            let base = Config::default_for(task);
+            let mut variants: Vec<(&str, Config)> = vec![("default", base.clone())];
+            let mut add = |name, f: &dyn Fn(&mut Config)| {
+                let mut c = base.clone();
+                f(&mut c);
+                variants.push((name, c));
+            };
+            add("newton", &|c| c.physics.solver = Solver::Newton);
+            add("cg", &|c| c.physics.solver = Solver::Cg);
+            add("jacobian_dense", &|c| c.physics.jacobian = Jacobian::Dense);
+            add("jacobian_sparse", &|c| {
+                c.physics.jacobian = Jacobian::Sparse
+            });
+            add("iterations_20", &|c| c.physics.solver_iterations = 20);
+            add("tolerance_1e-6", &|c| c.physics.solver_tolerance = 1e-6);
+            for (name, c) in &variants {
+                let f = measure_default(c, n, DEFAULT_SEEDS).unwrap();
+                println!(
+                    "{}",
+                    serde_json::json!({
+                        "task": task.name(), "segments": n, "option": name,
+                        "backbone_rms_mm": f.backbone_rms_mm, "backbone_max_mm": f.backbone_max_mm,
+                        "block_rms_mm": f.block_rms_mm, "block_max_mm": f.block_max_mm,
+                        "faithful": f.faithful,
+                    })
+                );
+            }
+        }
+    }
+}
