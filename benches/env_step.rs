@@ -1,9 +1,10 @@
 //! One env step (10 ms of simulated time, random actions) against the bare
-//! `mj_step` calls it wraps, per task and N, one thread.
+//! `mj_step` calls it wraps (the same ramped controls and resets), per
+//! task and N, one thread: `cargo bench --bench env_step`.
 
+use complexity_curriculum::commands::bench_env::RawPhysics;
 use complexity_curriculum::config::Config;
 use complexity_curriculum::env::{Env, EnvModel};
-use complexity_curriculum::mujoco::Data;
 use complexity_curriculum::task::TaskKind;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use rand::{Rng, SeedableRng};
@@ -33,18 +34,14 @@ fn env_step(c: &mut Criterion) {
                     env.step(&actions[k], &mut obs, &mut fin).expect("step")
                 })
             });
-            let mut data = Data::new(model.model.clone()).expect("data");
-            model.settled.restore(&mut data);
-            let max = model.max_torque_n_m;
+            // The same physics without the env: same ramp, same resets.
+            let mut raw = RawPhysics::new(&model).expect("data");
             group.bench_function(
                 BenchmarkId::new(format!("{}/raw_mj_step_x_substeps", task.name()), n),
                 |b| {
                     b.iter(|| {
                         k = (k + 1) % actions.len();
-                        for (c, a) in data.ctrl_mut().iter_mut().zip(&actions[k]) {
-                            *c = f64::from(*a) * max;
-                        }
-                        data.step_n(model.substeps).expect("step")
+                        raw.step_action(&actions[k]).expect("step")
                     })
                 },
             );

@@ -32,7 +32,9 @@ pub struct EnvBenchReport {
     pub envs: usize,
     /// Env (action) steps per second, all threads (median of rounds).
     pub env_steps_per_s: f64,
-    /// Bare `mj_step` per second on the same model and threads (median).
+    /// Bare physics steps per second on the same model and threads
+    /// ([`RawPhysics`]: the env's controls and resets, nothing else; the
+    /// step is `Data::step`, i.e. `mj_step` or its folded Euler form).
     pub raw_mj_steps_per_s: f64,
     /// Env cost over the physics it wraps: raw / (substeps x env) - 1, %.
     pub overhead_pct: f64,
@@ -45,19 +47,69 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// Bare loop: random controls held for `substeps`, `mj_step` in C.
-fn raw_rate(model: &Arc<EnvModel>, threads: usize, actions_per_thread: usize) -> Result<f64> {
-    let run = |seed: u64| -> Result<usize> {
+/// The physics an env does, without the env: the same ramped controls
+/// (rate limit, mean over each physics step) for the same actions, the same
+/// settled restart every episode, and nothing else: no observation, reward,
+/// backbone or divergence check. What `overhead_pct` compares against.
+pub struct RawPhysics {
+    model: Arc<EnvModel>,
+    data: Data,
+    applied_n_m: Vec<f64>,
+    step_in_episode: usize,
+}
+
+impl RawPhysics {
+    /// A fresh loop at the model's settled state.
+    pub fn new(model: &Arc<EnvModel>) -> Result<Self> {
         let mut data = Data::new(model.model.clone())?;
         model.settled.restore(&mut data);
-        data.forward()?;
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let max = model.max_torque_n_m;
-        for _ in 0..actions_per_thread {
-            for &c in &model.ctrl_index {
-                data.ctrl_mut()[c] = rng.gen_range(-max..=max);
+        Ok(RawPhysics {
+            applied_n_m: vec![0.0; model.ctrl_index.len()],
+            model: model.clone(),
+            data,
+            step_in_episode: 0,
+        })
+    }
+
+    /// One action's physics steps (`action` in [-1, 1] per actuator).
+    pub fn step_action(&mut self, action: &[f32]) -> Result<()> {
+        let m = &self.model;
+        let max_step = m.torque_step_n_m;
+        for _ in 0..m.substeps {
+            for ((&ctrl, applied), &a) in m.ctrl_index.iter().zip(&mut self.applied_n_m).zip(action)
+            {
+                let before = *applied;
+                let target = f64::from(a.clamp(-1.0, 1.0)) * m.max_torque_n_m;
+                *applied += (target - before).clamp(-max_step, max_step);
+                self.data.ctrl_mut()[ctrl] = 0.5 * (before + *applied);
             }
-            data.step_n(model.substeps)?;
+            self.data.step()?;
+        }
+        self.step_in_episode += 1;
+        if self.step_in_episode >= m.config.env.episode_steps {
+            m.settled.restore(&mut self.data);
+            self.applied_n_m.iter_mut().for_each(|t| *t = 0.0);
+            self.step_in_episode = 0;
+        }
+        Ok(())
+    }
+}
+
+/// `mj_step`s per second of [`RawPhysics`] on `threads` threads, each
+/// replaying the action stream of one env.
+fn raw_rate(
+    model: &Arc<EnvModel>,
+    actions: &[Vec<f32>],
+    threads: usize,
+    actions_per_thread: usize,
+) -> Result<f64> {
+    let adim = model.ctrl_index.len();
+    let run = |thread: usize| -> Result<usize> {
+        let mut raw = RawPhysics::new(model)?;
+        for i in 0..actions_per_thread {
+            let a = &actions[i % actions.len()];
+            let env = thread % (a.len() / adim);
+            raw.step_action(&a[env * adim..(env + 1) * adim])?;
         }
         Ok(actions_per_thread * model.substeps)
     };
@@ -66,9 +118,7 @@ fn raw_rate(model: &Arc<EnvModel>, threads: usize, actions_per_thread: usize) ->
         run(0)?
     } else {
         std::thread::scope(|s| {
-            let handles: Vec<_> = (0..threads)
-                .map(|t| s.spawn(move || run(t as u64)))
-                .collect();
+            let handles: Vec<_> = (0..threads).map(|t| s.spawn(move || run(t))).collect();
             handles
                 .into_iter()
                 .map(|h| h.join().unwrap_or_else(|_| Ok(0)))
@@ -114,7 +164,12 @@ pub fn bench_env(
     let (mut env_rates, mut raw_rates) = (Vec::new(), Vec::new());
     for _ in 0..rounds.max(1) {
         env_rates.push(env_rate(&mut vec, &actions, steps)?);
-        raw_rates.push(raw_rate(&model, threads, steps.div_ceil(threads))?);
+        raw_rates.push(raw_rate(
+            &model,
+            &actions,
+            threads,
+            steps.div_ceil(threads),
+        )?);
     }
     let env_steps_per_s = median(env_rates);
     let raw_mj_steps_per_s = median(raw_rates);

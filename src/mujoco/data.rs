@@ -120,15 +120,34 @@ impl Data {
     }
 
     /// Advances the simulation by one time step.
+    ///
+    /// On a scene where [`Model::folded_euler`] holds this is the folded
+    /// Euler step: the same state as `mj_step` (tested to round-off) with
+    /// one mass-matrix factorization instead of two; afterwards `qacc` is
+    /// Euler's implicit acceleration.
     pub fn step(&mut self) -> Result<(), MjError> {
-        // SAFETY: valid model and data pointers, exclusive access to data.
-        self.guarded("mj_step", |m, d| unsafe { ffi::ccmj_step(m, d) })
+        self.step_n(1)
     }
 
-    /// Advances the simulation by `n` time steps in one guarded call.
+    /// Advances the simulation by `n` time steps in one guarded call (as
+    /// [`Data::step`]).
     pub fn step_n(&mut self, n: usize) -> Result<(), MjError> {
         let n = i32::try_from(n).map_err(|_| MjError::Invalid("too many steps".into()))?;
-        // SAFETY: as in `step`.
+        if self.model.folded_euler() {
+            // SAFETY: as in `mj_step_n`; the shim checked the model is eligible.
+            self.guarded("mj_step", |m, d| unsafe {
+                ffi::ccmj_folded_euler_step_n(m, d, n)
+            })
+        } else {
+            self.mj_step_n(n as usize)
+        }
+    }
+
+    /// Exactly MuJoCo's `mj_step`, `n` times (the reference the folded step
+    /// is tested against).
+    pub fn mj_step_n(&mut self, n: usize) -> Result<(), MjError> {
+        let n = i32::try_from(n).map_err(|_| MjError::Invalid("too many steps".into()))?;
+        // SAFETY: valid model and data pointers, exclusive access to data.
         self.guarded("mj_step", |m, d| unsafe { ffi::ccmj_step_n(m, d, n) })
     }
 

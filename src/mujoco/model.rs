@@ -49,6 +49,9 @@ typed_id!(
 /// `Data` of many threads (wrap it in an `Arc`).
 pub struct Model {
     ptr: NonNull<ffi::mjModel>,
+    /// Whether [`super::Data::step`] may use the folded Euler step (one
+    /// factorization per step instead of two; exactly mj_step here).
+    folded_euler: bool,
 }
 
 // SAFETY: see the type's documentation: the model is never mutated after
@@ -104,7 +107,11 @@ impl Model {
             )
         };
         match NonNull::new(ptr) {
-            Some(ptr) => Ok(Model { ptr }),
+            Some(ptr) => {
+                // SAFETY: a valid, fully compiled model.
+                let folded_euler = unsafe { ffi::ccmj_folded_euler_eligible(ptr.as_ptr()) } == 1;
+                Ok(Model { ptr, folded_euler })
+            }
             None => {
                 // SAFETY: the shim always NUL-terminates err.
                 let msg = unsafe { std::ffi::CStr::from_ptr(err.as_ptr()) }
@@ -114,6 +121,14 @@ impl Model {
                 Err(MjError::Compile(msg))
             }
         }
+    }
+
+    /// True when the scene can create no constraint (collisions off, no
+    /// limits, equalities, friction loss, activations or sensors) and
+    /// integrates with Euler: then a step needs one factorization of the
+    /// mass matrix instead of mj_step's two (see `shim.c`).
+    pub fn folded_euler(&self) -> bool {
+        self.folded_euler
     }
 
     pub(crate) fn raw(&self) -> &ffi::mjModel {

@@ -116,6 +116,59 @@ int ccmj_step_n(const mjModel* m, mjData* d, int n) {
 
 int ccmj_forward(const mjModel* m, mjData* d) { CCMJ_GUARDED(mj_forward(m, d)); }
 
+int ccmj_folded_euler_eligible(const mjModel* m) {
+  // Nothing may create a constraint row (nefc stays 0), activate, sense or
+  // ask for a callback: then the step below is mj_step's Euler exactly.
+  if (m->opt.integrator != mjINT_EULER) return 0;
+  if (!(m->opt.disableflags & mjDSBL_CONTACT)) return 0;
+  if (m->opt.enableflags & (mjENBL_ENERGY | mjENBL_FWDINV)) return 0;
+  if (m->neq > 0 || m->na > 0 || m->nsensor > 0) return 0;
+  if (mjcb_control || mjcb_passive || mjcb_act_bias || mjcb_act_gain || mjcb_act_dyn) return 0;
+  for (int i = 0; i < m->njnt; i++)
+    if (m->jnt_limited[i]) return 0;
+  for (int i = 0; i < m->ntendon; i++)
+    if (m->tendon_limited[i] || m->tendon_frictionloss[i] > 0) return 0;
+  for (int i = 0; i < m->nv; i++)
+    if (m->dof_frictionloss[i] > 0) return 0;
+  return 1;
+}
+
+// mj_step with Euler on an unconstrained scene, one factorization instead
+// of two: mj_forward factorizes M (for qacc = M^-1 f) and mj_Euler then
+// factorizes M + h diag(damping) for its implicit damping, throwing the
+// first away. Here M + h diag(damping) is written into qM before the one
+// mj_factorM, so mj_fwdAcceleration's solve yields Euler's implicit qacc
+// directly. Same calls, same order, otherwise (2.2.2's mj_step /
+// mj_forward / mj_fwdPosition / mj_Euler); qM and qacc afterwards hold the
+// modified matrix and the implicit acceleration.
+static void ccmj_folded_euler_step(const mjModel* m, mjData* d) {
+  const mjtNum h = m->opt.timestep;
+  mj_checkPos(m, d);
+  mj_checkVel(m, d);
+  mj_kinematics(m, d);
+  mj_comPos(m, d);
+  mj_camlight(m, d);
+  mj_tendon(m, d);
+  mj_crb(m, d);
+  for (int i = 0; i < m->nv; i++) d->qM[m->dof_Madr[i]] += h * m->dof_damping[i];
+  mj_factorM(m, d);
+  mj_collision(m, d);
+  mj_makeConstraint(m, d);
+  mj_transmission(m, d);
+  mj_fwdVelocity(m, d);
+  mj_fwdActuation(m, d);
+  mj_fwdAcceleration(m, d);
+  mj_fwdConstraint(m, d);
+  mj_checkAcc(m, d);
+  mju_addToScl(d->qvel, d->qacc, h, m->nv);
+  mj_integratePos(m, d->qpos, d->qvel, h);
+  d->time += h;
+}
+
+int ccmj_folded_euler_step_n(const mjModel* m, mjData* d, int n) {
+  CCMJ_GUARDED(for (int i = 0; i < n; i++) ccmj_folded_euler_step(m, d));
+}
+
 int ccmj_reset_data(const mjModel* m, mjData* d) { CCMJ_GUARDED(mj_resetData(m, d)); }
 
 int ccmj_copy_data(const mjModel* m, const mjData* src, mjData* dst) {

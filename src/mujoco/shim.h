@@ -27,6 +27,9 @@ int ccmj_make_data(const mjModel* m, mjData** out);
 int ccmj_step(const mjModel* m, mjData* d);
 int ccmj_step_n(const mjModel* m, mjData* d, int n);
 int ccmj_forward(const mjModel* m, mjData* d);
+// 1 when ccmj_folded_euler_step_n is exactly mj_step on this model.
+int ccmj_folded_euler_eligible(const mjModel* m);
+int ccmj_folded_euler_step_n(const mjModel* m, mjData* d, int n);
 int ccmj_reset_data(const mjModel* m, mjData* d);
 int ccmj_copy_data(const mjModel* m, const mjData* src, mjData* dst);
 

@@ -1,0 +1,51 @@
+//! The folded Euler step (one mass-matrix factorization per step on scenes
+//! without constraints) follows exactly the trajectory of MuJoCo's mj_step.
+
+use complexity_curriculum::config::Config;
+use complexity_curriculum::env::EnvModel;
+use complexity_curriculum::mujoco::Data;
+use complexity_curriculum::task::TaskKind;
+use rand::{Rng, SeedableRng};
+
+#[test]
+fn the_folded_step_is_mj_step_on_reaching_and_off_on_pushing() {
+    for n in [2usize, 5, 20] {
+        let model = EnvModel::build(&Config::default_for(TaskKind::PlanarReach), n).unwrap();
+        assert!(
+            model.model.folded_euler(),
+            "reaching N={n} has no constraints"
+        );
+        let mut folded = Data::new(model.model.clone()).unwrap();
+        let mut reference = Data::new(model.model.clone()).unwrap();
+        model.settled.restore(&mut folded);
+        model.settled.restore(&mut reference);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(n as u64);
+        let max = model.max_torque_n_m;
+        let (mut qpos_err, mut qvel_err, mut qvel_scale) = (0.0f64, 0.0f64, 0.0f64);
+        for _ in 0..100 {
+            for &c in &model.ctrl_index {
+                let u = rng.gen_range(-max..=max);
+                folded.ctrl_mut()[c] = u;
+                reference.ctrl_mut()[c] = u;
+            }
+            folded.step_n(model.substeps).unwrap();
+            reference.mj_step_n(model.substeps).unwrap();
+            for (a, b) in folded.qpos().iter().zip(reference.qpos()) {
+                qpos_err = qpos_err.max((a - b).abs());
+            }
+            for (a, b) in folded.qvel().iter().zip(reference.qvel()) {
+                qvel_err = qvel_err.max((a - b).abs());
+                qvel_scale = qvel_scale.max(b.abs());
+            }
+        }
+        // One second of full-range random torques: the arm swings at rad/s,
+        // and the two paths are bit for bit the same (the same floating-point
+        // operations in the same order, one factorization fewer).
+        assert!(qvel_scale > 0.1, "N={n}: the arm moved ({qvel_scale})");
+        assert_eq!(qpos_err, 0.0, "N={n}: qpos differs");
+        assert_eq!(qvel_err, 0.0, "N={n}: qvel differs");
+        assert_eq!(folded.time_s(), reference.time_s());
+    }
+    let push = EnvModel::build(&Config::default_for(TaskKind::BlockPush), 5).unwrap();
+    assert!(!push.model.folded_euler(), "contacts need mj_step's path");
+}
