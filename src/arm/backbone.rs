@@ -16,7 +16,8 @@ pub struct Backbone {
     /// For each sample: (piece index, distance along that piece in m).
     samples: Vec<(usize, f64)>,
     /// Scratch: cumulative angle and angular rate per piece.
-    scratch: Vec<(f64, f64)>,
+    /// Per piece: (sin, cos) of its cumulative angle, its cumulative rate.
+    scratch: Vec<(f64, f64, f64)>,
 }
 
 impl Backbone {
@@ -41,7 +42,7 @@ impl Backbone {
             })
             .collect();
         Backbone {
-            scratch: vec![(0.0, 0.0); piece_length_m.len()],
+            scratch: vec![(0.0, 1.0, 0.0); piece_length_m.len()],
             piece_length_m,
             samples,
         }
@@ -60,24 +61,24 @@ impl Backbone {
     /// Evaluates sample positions (m) and velocities (m/s) in plane
     /// coordinates from hinge angles `q` (rad) and rates `qd` (rad/s).
     pub fn evaluate(&mut self, q: &[f64], qd: &[f64], pos: &mut [[f64; 2]], vel: &mut [[f64; 2]]) {
-        // Cumulative angle and rate of each piece, then its start point is
-        // accumulated on the fly while walking the samples in piece order.
-        let (mut phi, mut omega) = (0.0, 0.0);
+        // Cumulative angle (one sin_cos per piece) and rate of each piece,
+        // then its start point is accumulated on the fly while walking the
+        // samples in piece order.
+        let (mut phi, mut omega) = (0.0f64, 0.0);
         for (k, slot) in self.scratch.iter_mut().enumerate() {
             if k > 0 {
                 phi += q[k - 1];
                 omega += qd[k - 1];
             }
-            *slot = (phi, omega);
+            let (s, c) = phi.sin_cos();
+            *slot = (s, c, omega);
         }
         let mut start = [0.0f64; 2];
         let mut start_vel = [0.0f64; 2];
         let mut piece = 0;
-        let (mut sin, mut cos) = (0.0f64, 1.0f64);
         for (i, &(p, offset)) in self.samples.iter().enumerate() {
             while piece < p {
-                let (phi_k, omega_k) = self.scratch[piece];
-                let (s, c) = phi_k.sin_cos();
+                let (s, c, omega_k) = self.scratch[piece];
                 let len = self.piece_length_m[piece];
                 start[0] += len * s;
                 start[1] += len * c;
@@ -85,10 +86,7 @@ impl Backbone {
                 start_vel[1] -= len * s * omega_k;
                 piece += 1;
             }
-            let (phi_p, omega_p) = self.scratch[p];
-            if i == 0 || self.samples[i - 1].0 != p {
-                (sin, cos) = phi_p.sin_cos();
-            }
+            let (sin, cos, omega_p) = self.scratch[p];
             pos[i] = [start[0] + offset * sin, start[1] + offset * cos];
             vel[i] = [
                 start_vel[0] + offset * cos * omega_p,
