@@ -4,11 +4,12 @@
 
 use complexity_curriculum::commands::bench_env::RawPhysics;
 use complexity_curriculum::config::Config;
-use complexity_curriculum::env::{Env, EnvModel};
+use complexity_curriculum::env::EnvModel;
 use complexity_curriculum::task::TaskKind;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use rand::{Rng, SeedableRng};
 use std::time::Duration;
+
+mod common;
 
 fn env_step(c: &mut Criterion) {
     let mut group = c.benchmark_group("env_step");
@@ -19,22 +20,11 @@ fn env_step(c: &mut Criterion) {
     for task in TaskKind::ALL {
         for n in [2usize, 5, 10, 20] {
             let model = EnvModel::build(&Config::default_for(task), n).expect("scene builds");
-            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
-            let actions: Vec<[f32; 4]> = (0..256)
-                .map(|_| std::array::from_fn(|_| rng.gen_range(-1.0..=1.0)))
-                .collect();
-            let mut env = Env::new(model.clone(), 0, 0).expect("env");
-            let mut obs = vec![0.0f32; model.obs_dim()];
-            let mut fin = obs.clone();
-            env.reset(&mut obs).expect("reset");
-            let mut k = 0;
-            group.bench_function(BenchmarkId::new(format!("{}/env", task.name()), n), |b| {
-                b.iter(|| {
-                    k = (k + 1) % actions.len();
-                    env.step(&actions[k], &mut obs, &mut fin).expect("step")
-                })
-            });
+            let id = BenchmarkId::new(format!("{}/env", task.name()), n);
+            common::bench_env_step(&mut group, id, &model);
             // The same physics without the env: same ramp, same resets.
+            let actions = common::random_actions();
+            let mut k = 0;
             let mut raw = RawPhysics::new(&model).expect("data");
             group.bench_function(
                 BenchmarkId::new(format!("{}/raw_mj_step_x_substeps", task.name()), n),

@@ -10,13 +10,14 @@
 
 use complexity_curriculum::arm::{Jacobian, Solver};
 use complexity_curriculum::config::{Auto, Config};
-use complexity_curriculum::env::{Env, EnvModel};
+use complexity_curriculum::env::EnvModel;
 use complexity_curriculum::mujoco::Integrator;
 use complexity_curriculum::task::TaskKind;
 use criterion::measurement::WallTime;
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, BenchmarkId, Criterion};
-use rand::{Rng, SeedableRng};
 use std::time::Duration;
+
+mod common;
 
 /// 1 ms Euler with Newton and no correction.
 fn euler_1ms(task: TaskKind) -> Config {
@@ -31,21 +32,7 @@ fn euler_1ms(task: TaskKind) -> Config {
 /// Benchmarks one env step of `config` at `n` segments under `id`.
 fn bench_step(group: &mut BenchmarkGroup<WallTime>, id: BenchmarkId, config: &Config, n: usize) {
     let model = EnvModel::build(config, n).expect("scene builds");
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
-    let actions: Vec<[f32; 4]> = (0..256)
-        .map(|_| std::array::from_fn(|_| rng.gen_range(-1.0..=1.0)))
-        .collect();
-    let mut env = Env::new(model.clone(), 0, 0).expect("env");
-    let mut obs = vec![0.0f32; model.obs_dim()];
-    let mut fin = obs.clone();
-    env.reset(&mut obs).expect("reset");
-    let mut k = 0;
-    group.bench_function(id, |b| {
-        b.iter(|| {
-            k = (k + 1) % actions.len();
-            env.step(&actions[k], &mut obs, &mut fin).expect("step")
-        })
-    });
+    common::bench_env_step(group, id, &model);
 }
 
 fn physics(c: &mut Criterion) {

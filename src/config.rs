@@ -371,7 +371,21 @@ impl Config {
             ));
         }
         if self.arm != defaults.arm {
-            return Err(differs("arm", format!("{:?}", self.arm)));
+            // Name the first field that differs (the arm serializes as a map).
+            let ours = serde_yaml::to_value(&self.arm).ok();
+            let theirs = serde_yaml::to_value(&defaults.arm).ok();
+            let field = match (ours.as_ref(), theirs.as_ref()) {
+                (Some(serde_yaml::Value::Mapping(a)), Some(serde_yaml::Value::Mapping(b))) => {
+                    a.iter().find(|(k, v)| b.get(k) != Some(v)).map(|(k, v)| {
+                        let key = k.as_str().unwrap_or("?");
+                        let value = serde_yaml::to_string(v).unwrap_or_default();
+                        (format!("arm.{key}"), value.trim().to_string())
+                    })
+                }
+                _ => None,
+            };
+            let (field, value) = field.unwrap_or_else(|| ("arm".into(), format!("{:?}", self.arm)));
+            return Err(differs(&field, value));
         }
         Ok(())
     }
@@ -575,7 +589,7 @@ mod tests {
         Config::from_yaml_over_defaults(TaskKind::PlanarReach, slow, "t").unwrap();
         let arm = "arm:\n  damping_time_s: 0.01\n";
         let e = Config::from_yaml_over_defaults(TaskKind::BlockPush, arm, "t").unwrap_err();
-        assert!(e.to_string().contains("arm"), "{e}");
+        assert!(e.to_string().contains("arm.damping_time_s differs (0.01)"), "{e}");
     }
 
     #[test]
