@@ -589,7 +589,10 @@ mod tests {
         Config::from_yaml_over_defaults(TaskKind::PlanarReach, slow, "t").unwrap();
         let arm = "arm:\n  damping_time_s: 0.01\n";
         let e = Config::from_yaml_over_defaults(TaskKind::BlockPush, arm, "t").unwrap_err();
-        assert!(e.to_string().contains("arm.damping_time_s differs (0.01)"), "{e}");
+        assert!(
+            e.to_string().contains("arm.damping_time_s differs (0.01)"),
+            "{e}"
+        );
     }
 
     #[test]
