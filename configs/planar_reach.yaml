@@ -18,7 +18,7 @@ physics:
   integrator: auto               # euler | implicit | rk4, or auto (measured per N)
   solver_iterations: 100         # constraint solver iterations per step
   solver_tolerance: 1.0e-8       # constraint solver tolerance
-  solver: pgs                    # pgs | cg | newton (pgs: same path as newton, cheapest here)
+  solver: newton                 # newton | pgs | cg (newton: MuJoCo's default, cheapest under contact)
   jacobian: auto                 # dense | sparse | auto (MuJoCo: dense below 60 dofs)
   spring_midpoint: 0.3           # c: Euler's spring acts at (1-c) q_k + c q_k+1 (hinge damping
                                  # + c dt stiffness; vanishes as dt -> 0); the auto table assumes 0.3

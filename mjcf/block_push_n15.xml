@@ -6,11 +6,11 @@
   Per hinge: stiffness EI*N/L_act = 0.3 N m/rad, damping = stiffness x 0.04 s = 0.012 N m s/rad
   Per segment: length 0.00166666667 m, mass 0.000166666667 kg (half of each at the two arm ends)
   Actuation: one motor per actuator on a fixed tendon (coefficient 1 on each of its N hinges); full torque 0.0572 N m bends a free actuator by 2.86 rad
-  Physics: dt 0.00333333333 s, integrator Euler, solver PGS; hinge damping written as 0.0123 N m s/rad: + 0.3 x dt x stiffness, the spring-midpoint correction of Euler's step (vanishes as dt -> 0)
+  Physics: dt 0.00333333333 s, integrator Euler, solver Newton; hinge damping written as 0.0123 N m s/rad: + 0.3 x dt x stiffness, the spring-midpoint correction of Euler's step (vanishes as dt -> 0)
 -->
 <mujoco model="block_push_n15">
   <compiler angle="radian" inertiafromgeom="false"/>
-  <option timestep="0.00333333333" integrator="Euler" gravity="0 0 -9.81" solver="PGS" iterations="100" tolerance="1e-8" jacobian="auto">
+  <option timestep="0.00333333333" integrator="Euler" gravity="0 0 -9.81" solver="Newton" iterations="100" tolerance="1e-8" jacobian="auto">
   </option>
   <default>
     <joint type="hinge" axis="0 0 -1" stiffness="0.3" damping="0.0123" springref="0"/>

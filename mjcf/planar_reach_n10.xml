@@ -6,11 +6,11 @@
   Per hinge: stiffness EI*N/L_act = 0.2 N m/rad, damping = stiffness x 0.04 s = 0.008 N m s/rad
   Per segment: length 0.0025 m, mass 0.00025 kg (half of each at the two arm ends)
   Actuation: one motor per actuator on a fixed tendon (coefficient 1 on each of its N hinges); full torque 0.0572 N m bends a free actuator by 2.86 rad
-  Physics: dt 0.005 s, integrator Euler, solver PGS; hinge damping written as 0.0083 N m s/rad: + 0.3 x dt x stiffness, the spring-midpoint correction of Euler's step (vanishes as dt -> 0)
+  Physics: dt 0.005 s, integrator Euler, solver Newton; hinge damping written as 0.0083 N m s/rad: + 0.3 x dt x stiffness, the spring-midpoint correction of Euler's step (vanishes as dt -> 0)
 -->
 <mujoco model="planar_reach_n10">
   <compiler angle="radian" inertiafromgeom="false"/>
-  <option timestep="0.005" integrator="Euler" gravity="0 0 -2.4525" solver="PGS" iterations="100" tolerance="1e-8" jacobian="auto">
+  <option timestep="0.005" integrator="Euler" gravity="0 0 -2.4525" solver="Newton" iterations="100" tolerance="1e-8" jacobian="auto">
     <flag contact="disable"/>
   </option>
   <default>

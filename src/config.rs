@@ -139,8 +139,10 @@ pub struct PhysicsConfig {
     pub solver_iterations: usize,
     /// Constraint solver tolerance.
     pub solver_tolerance: f64,
-    /// Constraint solver: pgs (default; the same block path as newton within
-    /// 0.01 mm and 1.9x the steps/s at N=20 pushing), cg or newton.
+    /// Constraint solver: newton (default: converged in a few iterations, so
+    /// 1.6-2.2x PGS's speed while a pushing policy holds the arm on the
+    /// block), pgs (the same path at 100 iterations, cheaper only when the
+    /// arm touches nothing) or cg.
     pub solver: Solver,
     /// Constraint Jacobian storage: dense, sparse or auto (MuJoCo's default).
     pub jacobian: Jacobian,

@@ -8,6 +8,7 @@ use complexity_curriculum::commands::compare::compare;
 use complexity_curriculum::commands::export::{export, random_actor, Actor};
 use complexity_curriculum::commands::fidelity::{run_fidelity, FidelityMode};
 use complexity_curriculum::commands::mjcf::{write_mjcf, COMMITTED_SEGMENTS};
+use complexity_curriculum::commands::reachable::reachable;
 use complexity_curriculum::commands::timestamp::utc_timestamp;
 use complexity_curriculum::config::Config;
 use complexity_curriculum::eval::{evaluate, load_policy};
@@ -172,6 +173,28 @@ enum Command {
         /// Draw every k-th step.
         #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..=10_000))]
         every: u64,
+    },
+    /// Reaching: the share of targets some constant action reaches in an
+    /// episode (a success rate any policy can attain under the torque ramp).
+    Reachable {
+        /// Segments per actuator.
+        #[arg(long, default_value_t = 5, value_parser = segments_arg())]
+        segments: usize,
+        /// Constant actions per actuator on a grid over the reachable torques (2..=21).
+        #[arg(long, default_value_t = 13)]
+        grid: usize,
+        /// Targets drawn from the task's distribution.
+        #[arg(long, default_value_t = 2000, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+        targets: u64,
+        /// Seed of the targets.
+        #[arg(long, default_value_t = 12345)]
+        seed: u64,
+        /// Config file (planar_reach defaults otherwise).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// PNG of the targets, reachable or not, and the final tips.
+        #[arg(long)]
+        plot: Option<PathBuf>,
     },
     /// Measure env steps per second against a bare mj_step loop on the same model.
     BenchEnv {
@@ -506,6 +529,43 @@ fn run(cli: Cli) -> Result<()> {
                 },
             };
             println!("{}", run_fidelity(&config, segments, mode)?);
+            Ok(())
+        }
+        Command::Reachable {
+            segments,
+            grid,
+            targets,
+            seed,
+            config,
+            plot,
+        } => {
+            let config = load_config(TaskKind::PlanarReach, config.as_ref())?;
+            let r = reachable(
+                &config,
+                segments,
+                grid,
+                targets as usize,
+                seed,
+                plot.as_deref(),
+            )?;
+            println!(
+                "N={}, ramp {}/s (at most {:.2} of full torque in an episode): {} constant actions \
+                 reach {:.1}% of {} targets; mean distance to the nearest final tip {:.2} cm",
+                r.segments,
+                r.torque_rate_per_s,
+                r.reachable_torque_frac,
+                r.actions_tried,
+                100.0 * r.reachable_fraction,
+                r.targets,
+                r.mean_nearest_cm
+            );
+            if let Some(p) = &plot {
+                println!("wrote {}", p.display());
+            }
+            println!(
+                "{}",
+                serde_json::to_string(&r).map_err(|e| Error::Usage(e.to_string()))?
+            );
             Ok(())
         }
         Command::BenchEnv {

@@ -58,7 +58,7 @@ fn the_table_divides_the_action_time_and_uses_the_next_larger_entry() {
 fn the_reference_judged_against_itself_has_no_error() {
     let config = Config::default_for(TaskKind::PlanarReach);
     let reference = Reference::new(&config, 2, 0, 1).unwrap();
-    // The candidate keeps the config's options (PGS, spring midpoint 0.3 x
+    // The candidate keeps the config's options (spring midpoint 0.3 x
     // 0.1 ms): at the reference step they move the backbone by under 2% of
     // the 0.5 mm tolerance (measured 0.007 mm).
     let r = reference

@@ -6,4 +6,5 @@ mod compare_plot;
 pub mod export;
 pub mod fidelity;
 pub mod mjcf;
+pub mod reachable;
 pub mod timestamp;

@@ -35,7 +35,8 @@ impl SavedState {
     }
 
     /// Writes the state back, with time 0, zero controls and cleared
-    /// warning counters. Call `forward` afterwards.
+    /// warning counters. Derived quantities (positions of bodies, contacts)
+    /// are stale until `forward` or the next step.
     pub fn restore(&self, data: &mut Data) {
         data.qpos_mut().copy_from_slice(&self.qpos);
         data.qvel_mut().copy_from_slice(&self.qvel);

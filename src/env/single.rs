@@ -146,11 +146,12 @@ impl Env {
     }
 
     /// Starts a new episode: restores the settled rest state, samples the
-    /// goal, and writes the first observation.
+    /// goal, and writes the first observation. The observation needs only
+    /// the state, and `mj_step` begins with its own forward pass, so
+    /// derived quantities stay stale until the next step ([`Env::sync_derived`]).
     pub fn reset(&mut self, obs: &mut [f32]) -> Result<()> {
         self.model.settled.restore(&mut self.data);
         self.goal = self.model.task.start_episode(&mut self.data, &mut self.rng);
-        self.data.forward()?;
         self.applied_n_m.iter_mut().for_each(|t| *t = 0.0);
         self.step_in_episode = 0;
         self.episode_return = 0.0;
