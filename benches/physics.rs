@@ -122,6 +122,7 @@ fn contact(c: &mut Criterion) {
             let mut fin = obs.clone();
             env.reset(&mut obs).expect("reset");
             // The block on the floor alone makes `resting` contacts.
+            env.sync_derived().expect("forward");
             let resting = env.data().ncon();
             let (mut steps, mut touching) = (0usize, 0usize);
             let id = BenchmarkId::new(format!("{}/{name}", task.name()), n);

@@ -548,17 +548,7 @@ fn run(cli: Cli) -> Result<()> {
                 seed,
                 plot.as_deref(),
             )?;
-            println!(
-                "N={}, ramp {}/s (at most {:.2} of full torque in an episode): {} constant actions \
-                 reach {:.1}% of {} targets; mean distance to the nearest final tip {:.2} cm",
-                r.segments,
-                r.torque_rate_per_s,
-                r.reachable_torque_frac,
-                r.actions_tried,
-                100.0 * r.reachable_fraction,
-                r.targets,
-                r.mean_nearest_cm
-            );
+            println!("{}", r.summary());
             if let Some(p) = &plot {
                 println!("wrote {}", p.display());
             }

@@ -43,6 +43,23 @@ pub struct ReachableReport {
     pub mean_nearest_cm: f64,
 }
 
+impl ReachableReport {
+    /// One readable line.
+    pub fn summary(&self) -> String {
+        format!(
+            "N={}, ramp {}/s (at most {:.2} of full torque in an episode): {} constant actions \
+             reach {:.1}% of {} targets; mean distance to the nearest final tip {:.2} cm",
+            self.segments,
+            self.torque_rate_per_s,
+            self.reachable_torque_frac,
+            self.actions_tried,
+            100.0 * self.reachable_fraction,
+            self.targets,
+            self.mean_nearest_cm
+        )
+    }
+}
+
 /// Final tip position (plane, m) of one episode holding `action`.
 fn final_tip(env: &mut Env, obs: &mut [f32], action: &[f32], steps: usize) -> Result<[f64; 2]> {
     env.reset(obs)?;
@@ -111,21 +128,24 @@ pub fn reachable(
         ProgressStyle::with_template("{bar:40} {pos}/{len} constant actions, {per_sec}, eta {eta}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let tips: Vec<[f64; 2]> = (0..count)
+    // One env per chunk of grid points, chunks spread over the threads.
+    const CHUNK: usize = 256;
+    let chunks: Vec<Vec<[f64; 2]>> = (0..count.div_ceil(CHUNK))
         .into_par_iter()
-        .map_init(
-            || {
-                let env = Env::new(model.clone(), 0, 0);
-                (env, vec![0.0f32; model.obs_dim()])
-            },
-            |(env, obs), k| -> Result<[f64; 2]> {
-                let env = env.as_mut().map_err(|e| Error::Usage(e.to_string()))?;
-                let tip = final_tip(env, obs, &grid_action(k, grid, actuators, limit), steps)?;
-                bar.inc(1);
-                Ok(tip)
-            },
-        )
+        .map(|c| -> Result<Vec<[f64; 2]>> {
+            let mut env = Env::new(model.clone(), 0, 0)?;
+            let mut obs = vec![0.0f32; model.obs_dim()];
+            (c * CHUNK..((c + 1) * CHUNK).min(count))
+                .map(|k| {
+                    let action = grid_action(k, grid, actuators, limit);
+                    let tip = final_tip(&mut env, &mut obs, &action, steps);
+                    bar.inc(1);
+                    tip
+                })
+                .collect()
+        })
         .collect::<Result<_>>()?;
+    let tips: Vec<[f64; 2]> = chunks.concat();
     bar.finish_and_clear();
 
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
