@@ -16,7 +16,7 @@ use complexity_curriculum::mujoco::Integrator;
 use complexity_curriculum::record::{read_recording, render_recording, RenderOptions};
 use complexity_curriculum::run::RunDir;
 use complexity_curriculum::task::TaskKind;
-use complexity_curriculum::train::{train, TrainOptions};
+use complexity_curriculum::train::{redraw_plots, train, TrainOptions};
 use complexity_curriculum::{Error, Result};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -195,6 +195,12 @@ enum Command {
         /// PNG of the targets, reachable or not, and the final tips.
         #[arg(long)]
         plot: Option<PathBuf>,
+    },
+    /// Redraw a run's plots/training.png from its metrics.csv.
+    Plot {
+        /// Run folder.
+        #[arg(long)]
+        run: PathBuf,
     },
     /// Measure env steps per second against a bare mj_step loop on the same model.
     BenchEnv {
@@ -556,6 +562,10 @@ fn run(cli: Cli) -> Result<()> {
                 "{}",
                 serde_json::to_string(&r).map_err(|e| Error::Usage(e.to_string()))?
             );
+            Ok(())
+        }
+        Command::Plot { run } => {
+            println!("wrote {}", redraw_plots(&run)?.display());
             Ok(())
         }
         Command::BenchEnv {

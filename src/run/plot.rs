@@ -62,6 +62,35 @@ fn runs(
     out
 }
 
+/// Tick label with as many digits as the tick spacing needs ("1.5k", "2M").
+fn axis_label(x: f64) -> String {
+    let (v, unit) = if x.abs() >= 1e6 {
+        (x / 1e6, "M")
+    } else if x.abs() >= 1e3 {
+        (x / 1e3, "k")
+    } else {
+        (x, "")
+    };
+    let text = format!("{v:.2}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    format!("{text}{unit}")
+}
+
+/// Mean of each point's y with up to `window - 1` points before it.
+fn trailing_mean(pts: &[(f64, f64)], window: usize) -> Vec<(f64, f64)> {
+    let mut sum = 0.0;
+    pts.iter()
+        .enumerate()
+        .map(|(i, &(x, y))| {
+            sum += y;
+            if i >= window {
+                sum -= pts[i - window].1;
+            }
+            (x, sum / (i + 1).min(window) as f64)
+        })
+        .collect()
+}
+
 fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     title: &str,
@@ -102,22 +131,26 @@ fn panel<DB: DrawingBackend>(
         .configure_mesh()
         .x_desc(x_label)
         .y_desc(y_label)
-        .x_label_formatter(&|x| {
-            if x.abs() >= 1e6 {
-                format!("{:.1}M", x / 1e6)
-            } else if x.abs() >= 1e3 {
-                format!("{:.0}k", x / 1e3)
-            } else {
-                format!("{x:.0}")
-            }
-        })
+        .x_label_formatter(&|x| axis_label(*x))
         .draw()
         .map_err(|e| e.to_string())?;
     let mut labelled = std::collections::BTreeSet::new();
+    // Per-update values are noisy: a faint line of them under a bold
+    // trailing mean over about a fortieth of the run.
+    let total: usize = series.iter().map(|(_, p)| p.len()).sum();
+    let window = (total / 40).max(1);
     for (n, pts) in series {
         let colour = palette(*n);
+        if window > 1 {
+            chart
+                .draw_series(LineSeries::new(pts.iter().copied(), colour.mix(0.25)))
+                .map_err(|e| e.to_string())?;
+        }
         let s = chart
-            .draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2)))
+            .draw_series(LineSeries::new(
+                trailing_mean(pts, window),
+                colour.stroke_width(2),
+            ))
             .map_err(|e| e.to_string())?;
         if labelled.insert(*n) {
             s.label(format!("N = {n}")).legend(move |(x, y)| {
@@ -186,4 +219,26 @@ pub fn draw_training(rows: &[MetricsRow], title: &str, path: &Path) -> Result<()
         root.present().map_err(|e| plot_err(path, e))?;
     }
     std::fs::rename(&tmp, path).map_err(|e| Error::io("write", path, e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{axis_label, trailing_mean};
+
+    #[test]
+    fn tick_labels_keep_the_digits_that_tell_ticks_apart() {
+        assert_eq!(axis_label(1500.0), "1.5k");
+        assert_eq!(axis_label(2000.0), "2k");
+        assert_eq!(axis_label(2_500_000.0), "2.5M");
+        assert_eq!(axis_label(250.0), "250");
+        assert_eq!(axis_label(0.0), "0");
+    }
+
+    #[test]
+    fn the_trailing_mean_averages_the_last_window_points() {
+        let pts = [(0.0, 1.0), (1.0, 3.0), (2.0, 5.0), (3.0, 7.0)];
+        let m = trailing_mean(&pts, 2);
+        assert_eq!(m, vec![(0.0, 1.0), (1.0, 2.0), (2.0, 4.0), (3.0, 6.0)]);
+        assert_eq!(trailing_mean(&pts, 1), pts.to_vec());
+    }
 }

@@ -15,6 +15,7 @@ use crate::fsutil;
 use crate::ppo::{CheckpointMeta, Learner, RolloutBuffer};
 use crate::run::{draw_training, truncate_metrics, MetricsRow, MetricsWriter, RunDir};
 use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
@@ -332,13 +333,27 @@ impl Trainer {
 
     /// Redraws `plots/training.png`.
     pub fn plot(&self) -> Result<()> {
-        let title = format!("{} - {}", self.config.task, self.run.root().display());
         draw_training(
             &self.history,
-            &title,
+            &plot_title(&self.config, &self.run),
             &self.run.plots_dir().join("training.png"),
         )
     }
+}
+
+fn plot_title(config: &Config, run: &RunDir) -> String {
+    format!("{} - {}", config.task, run.root().display())
+}
+
+/// Redraws a finished or running run's `plots/training.png` from its
+/// `metrics.csv` (e.g. after a plotting change); returns the file written.
+pub fn redraw_plots(root: &Path) -> Result<PathBuf> {
+    let run = RunDir::open(root)?;
+    let config = Config::load(&run.config_path(), None)?;
+    let rows = crate::run::read_metrics(&run.metrics_path())?;
+    let path = run.plots_dir().join("training.png");
+    draw_training(&rows, &plot_title(&config, &run), &path)?;
+    Ok(path)
 }
 
 /// Trains `config` into `run`. A fresh run writes `config.yaml`; a resumed
