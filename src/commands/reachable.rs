@@ -75,7 +75,7 @@ fn final_tip(env: &mut Env, obs: &mut [f32], action: &[f32], steps: usize) -> Re
         .ok_or_else(|| Error::Usage("the arm has no backbone points".into()))
 }
 
-/// The `k`-th point of the grid of `grid` values per actuator in
+/// The `k`-th point of the grid of `grid` (>= 2) values per actuator in
 /// [-limit, limit].
 fn grid_action(k: usize, grid: usize, actuators: usize, limit: f64) -> Vec<f32> {
     let mut rest = k;
@@ -83,11 +83,7 @@ fn grid_action(k: usize, grid: usize, actuators: usize, limit: f64) -> Vec<f32> 
         .map(|_| {
             let i = rest % grid;
             rest /= grid;
-            let u = if grid == 1 {
-                0.0
-            } else {
-                i as f64 / (grid - 1) as f64
-            };
+            let u = i as f64 / (grid - 1) as f64;
             (limit * (2.0 * u - 1.0)) as f32
         })
         .collect()
