@@ -181,7 +181,7 @@ enum Command {
         #[arg(long, default_value_t = 5, value_parser = segments_arg())]
         segments: usize,
         /// Constant actions per actuator on a grid over the reachable torques (2..=21).
-        #[arg(long, default_value_t = 13)]
+        #[arg(long, default_value_t = 9)]
         grid: usize,
         /// Targets drawn from the task's distribution.
         #[arg(long, default_value_t = 2000, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]

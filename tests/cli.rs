@@ -97,6 +97,16 @@ fn bad_arguments_exit_2_naming_the_argument_and_write_nothing() {
 }
 
 #[test]
+fn reachable_and_plot_refuse_bad_input_with_exit_2() {
+    assert_usage_error(&["reachable", "--grid", "1"], &["--grid", "2..=21"]);
+    assert_usage_error(&["reachable", "--segments", "0"], &["--segments"]);
+    assert_usage_error(
+        &["plot", "--run", "/proc/no/such/run"],
+        &["/proc/no/such/run"],
+    );
+}
+
+#[test]
 fn a_config_with_an_unknown_key_or_bad_value_is_rejected_by_field_name() {
     let dir = tempfile::tempdir().unwrap();
     let cfg = dir.path().join("c.yaml");
