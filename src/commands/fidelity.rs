@@ -136,7 +136,9 @@ pub fn run_fidelity(config: &Config, segments: usize, mode: FidelityMode) -> Res
                     "--divergence: episodes must be at least 1".into(),
                 ));
             }
-            let r = fidelity::check_divergence(config, segments, episodes, seed)?;
+            let bar = super::progress_bar(episodes as u64, "episodes");
+            let r = fidelity::check_divergence(config, segments, episodes, seed, &bar)?;
+            bar.finish_and_clear();
             Ok(format!(
                 "{} N={} dt {} s {}: {} divergences in {} episodes ({} env steps)\n{}",
                 r.task,

@@ -14,7 +14,6 @@ use crate::error::{Error, Result};
 use crate::task::planar_reach::sample_target;
 use crate::task::reward::is_success;
 use crate::task::TaskKind;
-use indicatif::{ProgressBar, ProgressStyle};
 use plotters::prelude::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -119,11 +118,7 @@ pub fn reachable(
     // largest one it does reach: the grid spans only that range.
     let limit = (config.env.torque_rate_per_s * episode_s).min(1.0);
     let count = grid.pow(actuators as u32);
-    let bar = ProgressBar::new(count as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} constant actions, {per_sec}, eta {eta}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
+    let bar = super::progress_bar(count as u64, "constant actions");
     // One env per chunk of grid points, chunks spread over the threads.
     const CHUNK: usize = 256;
     let chunks: Vec<Vec<[f64; 2]>> = (0..count.div_ceil(CHUNK))

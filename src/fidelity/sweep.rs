@@ -135,12 +135,13 @@ pub struct DivergenceReport {
 /// length) with a new uniform random action every step, the harshest input
 /// the env accepts (full torque reversals at the ramp's rate), and counts
 /// the divergences. At N=20 1000 episodes take minutes: a command, not a
-/// test.
+/// test. `progress` advances by one per episode.
 pub fn check_divergence(
     config: &Config,
     segments: usize,
     episodes: usize,
     seed: u64,
+    progress: &indicatif::ProgressBar,
 ) -> Result<DivergenceReport> {
     let model = EnvModel::build(config, segments)?;
     let mut env = Env::new(model.clone(), seed, 0)?;
@@ -161,6 +162,7 @@ pub fn check_divergence(
                 break;
             }
         }
+        progress.inc(1);
     }
     let physics = config.physics_for(segments);
     Ok(DivergenceReport {
