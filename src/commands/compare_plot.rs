@@ -3,17 +3,14 @@
 //! against steps.
 
 use super::compare::Normalizer;
-use crate::error::{Error, Result};
+use crate::error::Result;
+use crate::run::write_png;
 use crate::run::MetricsRow;
 use plotters::prelude::*;
 use std::path::Path;
 
 const CURRICULUM: RGBColor = RGBColor(31, 119, 180);
 const BASELINE: RGBColor = RGBColor(255, 127, 14);
-
-fn err(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Usage(format!("cannot draw {}: {e}", path.display()))
-}
 
 fn colour(arm: &str) -> RGBColor {
     if arm == "curriculum" {
@@ -51,29 +48,26 @@ fn figure(
         (y0, y1) = (0.0, 1.0);
     }
     let pad = 0.05 * (y1 - y0).max(1e-9);
-    let tmp = path.with_extension("tmp.png");
-    {
-        let root = BitMapBackend::new(&tmp, (900, 600)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(path, e))?;
-        let mut chart = ChartBuilder::on(&root)
+    write_png(path, (900, 600), |root| {
+        let mut chart = ChartBuilder::on(root)
             .caption(title, ("sans-serif", 22))
             .margin(15)
             .x_label_area_size(45)
             .y_label_area_size(60)
             .build_cartesian_2d(0.0..x1, (y0 - pad)..(y1 + pad))
-            .map_err(|e| err(path, e))?;
+            .map_err(|e| e.to_string())?;
         chart
             .configure_mesh()
             .x_desc(x_label)
             .y_desc(y_label)
             .draw()
-            .map_err(|e| err(path, e))?;
+            .map_err(|e| e.to_string())?;
         let mut labelled = std::collections::BTreeSet::new();
         for (label, c, pts) in lines {
             let c = *c;
             let s = chart
                 .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
-                .map_err(|e| err(path, e))?;
+                .map_err(|e| e.to_string())?;
             if labelled.insert(label.clone()) {
                 s.label(label.clone()).legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
@@ -86,7 +80,7 @@ fn figure(
                     vec![(0.0, r), (x1, r)],
                     BLACK.mix(0.6).stroke_width(1),
                 ))
-                .map_err(|e| err(path, e))?
+                .map_err(|e| e.to_string())?
                 .label("90% of max return")
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.6)));
         }
@@ -96,10 +90,9 @@ fn figure(
             .border_style(BLACK)
             .position(SeriesLabelPosition::LowerRight)
             .draw()
-            .map_err(|e| err(path, e))?;
-        root.present().map_err(|e| err(path, e))?;
-    }
-    std::fs::rename(&tmp, path).map_err(|e| Error::io("write", path, e))
+            .map_err(|e| e.to_string())?;
+        Ok(())
+    })
 }
 
 /// Draws the three comparison figures into `out`.

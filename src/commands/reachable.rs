@@ -11,6 +11,7 @@
 use crate::config::Config;
 use crate::env::{Env, EnvModel};
 use crate::error::{Error, Result};
+use crate::run::write_png;
 use crate::task::planar_reach::sample_target;
 use crate::task::reward::is_success;
 use crate::task::TaskKind;
@@ -168,10 +169,6 @@ pub fn reachable(
     Ok(report)
 }
 
-fn err(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Usage(format!("cannot draw {}: {e}", path.display()))
-}
-
 /// The final tips (grey) and the targets, green where reachable and red
 /// where not, in the plane (cm).
 fn draw(
@@ -181,36 +178,33 @@ fn draw(
     goals: &[[f64; 2]],
     reached: &[bool],
 ) -> Result<()> {
-    let tmp = path.with_extension("tmp.png");
-    {
-        let root = BitMapBackend::new(&tmp, (800, 800)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(path, e))?;
+    write_png(path, (800, 800), |root| {
         let title = format!(
             "N={}, ramp {}/s: {:.0}% of targets reachable by a constant action",
             report.segments,
             report.torque_rate_per_s,
             100.0 * report.reachable_fraction
         );
-        let mut chart = ChartBuilder::on(&root)
+        let mut chart = ChartBuilder::on(root)
             .caption(title, ("sans-serif", 18))
             .margin(15)
             .x_label_area_size(45)
             .y_label_area_size(55)
             .build_cartesian_2d(-11.0..11.0, -1.0..11.0)
-            .map_err(|e| err(path, e))?;
+            .map_err(|e| e.to_string())?;
         chart
             .configure_mesh()
             .x_desc("lateral (cm)")
             .y_desc("along the arm at rest (cm)")
             .draw()
-            .map_err(|e| err(path, e))?;
+            .map_err(|e| e.to_string())?;
         let cm = |p: &[f64; 2]| (100.0 * p[0], 100.0 * p[1]);
         chart
             .draw_series(
                 tips.iter()
                     .map(|t| Circle::new(cm(t), 1, RGBColor(160, 160, 160).filled())),
             )
-            .map_err(|e| err(path, e))?
+            .map_err(|e| e.to_string())?
             .label("final tip of a constant action")
             .legend(|(x, y)| Circle::new((x + 10, y), 3, RGBColor(160, 160, 160).filled()));
         for (want, colour, label) in [
@@ -225,7 +219,7 @@ fn draw(
                         .filter(|(_, &r)| r == want)
                         .map(|(g, _)| Circle::new(cm(g), 3, colour.filled())),
                 )
-                .map_err(|e| err(path, e))?
+                .map_err(|e| e.to_string())?
                 .label(label)
                 .legend(move |(x, y)| Circle::new((x + 10, y), 3, colour.filled()));
         }
@@ -235,10 +229,9 @@ fn draw(
             .border_style(BLACK)
             .position(SeriesLabelPosition::LowerRight)
             .draw()
-            .map_err(|e| err(path, e))?;
-        root.present().map_err(|e| err(path, e))?;
-    }
-    std::fs::rename(&tmp, path).map_err(|e| Error::io("write", path, e))
+            .map_err(|e| e.to_string())?;
+        Ok(())
+    })
 }
 
 #[cfg(test)]

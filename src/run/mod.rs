@@ -14,6 +14,7 @@ mod metrics;
 mod plot;
 
 pub use metrics::{read_metrics, truncate_metrics, MetricsRow, MetricsWriter};
+pub(crate) use plot::write_png;
 pub use plot::{draw_training, PLOT_SIZE_PX};
 
 use crate::error::{Error, Result};

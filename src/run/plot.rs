@@ -3,6 +3,7 @@
 
 use super::metrics::MetricsRow;
 use crate::error::{Error, Result};
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -168,16 +169,30 @@ fn panel<DB: DrawingBackend>(
     Ok(())
 }
 
+/// Draws a white PNG of `size` into `path` through a temporary file and a
+/// rename, so a reader (or a crash) never leaves half a figure.
+pub(crate) fn write_png(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> std::result::Result<(), String>,
+) -> Result<()> {
+    let tmp = path.with_extension("tmp.png");
+    {
+        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| plot_err(path, e))?;
+        draw(&root).map_err(|e| plot_err(path, e))?;
+        root.present().map_err(|e| plot_err(path, e))?;
+    }
+    std::fs::rename(&tmp, path).map_err(|e| Error::io("write", path, e))
+}
+
 /// Draws `training.png`: mean return and success rate against env steps
 /// and against wall time. Written through a temporary file and a rename.
 pub fn draw_training(rows: &[MetricsRow], title: &str, path: &Path) -> Result<()> {
-    let tmp = path.with_extension("tmp.png");
-    {
-        let root = BitMapBackend::new(&tmp, PLOT_SIZE_PX).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| plot_err(path, e))?;
+    write_png(path, PLOT_SIZE_PX, |root| {
         let (top, body) = root.split_vertically(40);
         top.titled(title, ("sans-serif", 24))
-            .map_err(|e| plot_err(path, e))?;
+            .map_err(|e| e.to_string())?;
         let areas = body.split_evenly((2, 2));
         let step = |r: &MetricsRow| r.step as f64;
         let wall = |r: &MetricsRow| r.wall_s;
@@ -214,11 +229,10 @@ pub fn draw_training(rows: &[MetricsRow], title: &str, path: &Path) -> Result<()
             ),
         ];
         for (area, (t, xl, yl, series, yr)) in areas.iter().zip(specs.iter()) {
-            panel(area, t, xl, yl, series, *yr).map_err(|e| plot_err(path, e))?;
+            panel(area, t, xl, yl, series, *yr).map_err(|e| e.to_string())?;
         }
-        root.present().map_err(|e| plot_err(path, e))?;
-    }
-    std::fs::rename(&tmp, path).map_err(|e| Error::io("write", path, e))
+        Ok(())
+    })
 }
 
 #[cfg(test)]
