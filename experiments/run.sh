@@ -10,7 +10,7 @@ rm -rf "$OUT"
 L0=$(cut -d' ' -f1 /proc/loadavg)
 START=$(date +%s.%N)
 ${BIN:-./target/release/complexity-curriculum} train --task planar_reach --segments 5 --steps "$STEPS" \
-  --seed "$SEED" --config "$CFG" --out "$OUT" --threads 2 > "$OUT.log" 2>&1
+  --seed "$SEED" --config "$CFG" --out "$OUT" --threads ${THREADS:-2} > "$OUT.log" 2>&1
 END=$(date +%s.%N)
 L1=$(cut -d' ' -f1 /proc/loadavg)
 EV=$(${BIN:-./target/release/complexity-curriculum} eval --run "$OUT" --segments 5 --episodes 100 --seed 12345 2>/dev/null | tail -1)

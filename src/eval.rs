@@ -25,6 +25,8 @@ pub struct EvalReport {
     pub mean_final_distance_cm: f64,
     /// Seed of the evaluation episodes.
     pub seed: u64,
+    /// Whether actions were the policy's means (the default) or samples.
+    pub deterministic: bool,
 }
 
 /// A trained policy with the config it was trained under.
@@ -74,6 +76,28 @@ pub fn evaluate(
     })
 }
 
+/// Like [`evaluate`] with actions sampled from the policy, as in training:
+/// under a torque ramp the env responds to the sign of (action - applied
+/// torque), so the sampled policy can behave quite unlike its mean, and this
+/// tells the two apart. The samples are seeded by `seed`.
+pub fn evaluate_stochastic(
+    config: &Config,
+    learner: &mut Learner,
+    segments: usize,
+    episodes: usize,
+    seed: u64,
+    threads: usize,
+) -> Result<EvalReport> {
+    learner.reseed(seed);
+    let report = evaluate_with(config, segments, episodes, seed, threads, |obs| {
+        Ok(learner.act(obs, false)?.actions)
+    })?;
+    Ok(EvalReport {
+        deterministic: false,
+        ..report
+    })
+}
+
 /// Like [`evaluate`] with any actor: `act` maps the envs' observations
 /// (`n * obs_dim`) to actions (`n * act_dim`). The same seed gives the same
 /// episodes (targets, starts) whatever the actor.
@@ -118,5 +142,6 @@ pub fn evaluate_with(
         mean_return: ret / e,
         mean_final_distance_cm: dist / e,
         seed,
+        deterministic: true,
     })
 }

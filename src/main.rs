@@ -11,7 +11,7 @@ use complexity_curriculum::commands::mjcf::{write_mjcf, COMMITTED_SEGMENTS};
 use complexity_curriculum::commands::reachable::reachable;
 use complexity_curriculum::commands::timestamp::utc_timestamp;
 use complexity_curriculum::config::Config;
-use complexity_curriculum::eval::{evaluate, load_policy};
+use complexity_curriculum::eval::{evaluate, evaluate_stochastic, load_policy};
 use complexity_curriculum::mujoco::Integrator;
 use complexity_curriculum::record::{read_recording, render_recording, RenderOptions};
 use complexity_curriculum::run::RunDir;
@@ -101,6 +101,9 @@ enum Command {
         /// Env worker threads.
         #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..=256))]
         threads: u64,
+        /// Sample actions as in training instead of taking the policy's mean.
+        #[arg(long)]
+        stochastic: bool,
     },
     /// Print a task's observation layout (field, indices, meaning) as markdown.
     Layout {
@@ -372,10 +375,16 @@ fn run(cli: Cli) -> Result<()> {
             episodes,
             seed,
             threads,
+            stochastic,
         } => {
             let mut policy = load_policy(&run, checkpoint.as_deref())?;
             let segments = segments.unwrap_or(policy.meta.segments.max(1));
-            let r = evaluate(
+            let run_eval = if stochastic {
+                evaluate_stochastic
+            } else {
+                evaluate
+            };
+            let r = run_eval(
                 &policy.config,
                 &mut policy.learner,
                 segments,
@@ -384,11 +393,12 @@ fn run(cli: Cli) -> Result<()> {
                 threads as usize,
             )?;
             println!(
-                "{} at N={}: success {:.1}% over {} episodes, mean return {:.1}, mean final distance {:.2} cm (checkpoint {}, step {})",
+                "{} at N={}: success {:.1}% over {} episodes ({} actions), mean return {:.1}, mean final distance {:.2} cm (checkpoint {}, step {})",
                 r.task,
                 r.segments,
                 100.0 * r.success_rate,
                 r.episodes,
+                if r.deterministic { "mean" } else { "sampled" },
                 r.mean_return,
                 r.mean_final_distance_cm,
                 policy.checkpoint.display(),

@@ -3,7 +3,7 @@
 
 use complexity_curriculum::config::{Auto, Config};
 use complexity_curriculum::curriculum::SwitchRule;
-use complexity_curriculum::eval::{evaluate, evaluate_with};
+use complexity_curriculum::eval::{evaluate, evaluate_stochastic, evaluate_with};
 use complexity_curriculum::run::{read_metrics, RunDir};
 use complexity_curriculum::task::TaskKind;
 use complexity_curriculum::train::{train, TrainOptions, Trainer};
@@ -212,8 +212,9 @@ fn a_short_reaching_run_beats_random_actions() {
         "trained: return {:.0}, distance {:.2} cm, success {:.2}; random: return {:.0}, distance {:.2} cm",
         trained.mean_return, trained.mean_final_distance_cm, trained.success_rate, random.mean_return, random.mean_final_distance_cm
     );
-    // Measured (seed 0, 40k steps): trained -1651 / 3.7 cm against random
-    // -6464 / 6.6 cm; the margins below leave room for platform drift.
+    // Measured (seed 0, 40k steps): trained 7545 / 1.35 cm (sampled actions
+    // 3585 / 1.72 cm) against random -6467 / 6.6 cm; the margins below leave
+    // room for platform drift.
     assert!(
         trained.mean_return > random.mean_return + 1500.0,
         "trained {} vs random {}",
@@ -221,4 +222,17 @@ fn a_short_reaching_run_beats_random_actions() {
         random.mean_return
     );
     assert!(trained.mean_final_distance_cm < 0.75 * random.mean_final_distance_cm);
+
+    // Sampled actions (as in training) are seeded by the evaluation seed and
+    // do better than random ones too.
+    let sampled = evaluate_stochastic(&c, &mut policy.learner, 2, 32, 99, 2).unwrap();
+    let again = evaluate_stochastic(&c, &mut policy.learner, 2, 32, 99, 2).unwrap();
+    println!(
+        "sampled: return {:.0}, distance {:.2} cm",
+        sampled.mean_return, sampled.mean_final_distance_cm
+    );
+    assert_eq!(sampled, again, "the same seed gives the same sampled episodes");
+    assert!(trained.deterministic && !sampled.deterministic);
+    assert_ne!(sampled.mean_return, trained.mean_return);
+    assert!(sampled.mean_return > random.mean_return + 1000.0);
 }

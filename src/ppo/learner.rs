@@ -250,6 +250,12 @@ impl Learner {
         })
     }
 
+    /// Restarts the action-sampling generator from `seed` (evaluation with
+    /// sampled actions; training keeps the generator of its own seed).
+    pub fn reseed(&mut self, seed: u64) {
+        self.rng = rng_for(seed, RUN_STREAM);
+    }
+
     /// Critic values of RAW observations `[n * obs_dim]`, e.g. to bootstrap
     /// episodes cut by a time limit or the rollout's last observations.
     pub fn values(&self, obs: &[f32]) -> Result<Vec<f32>, PpoError> {
