@@ -34,8 +34,9 @@ env:
 # PPO (CleanRL's ppo_continuous_action names and details).
 ppo:
   num_envs: 32                   # parallel environments per rollout
-  num_steps: 32                  # rollout length per env between updates (env steps)
-  num_minibatches: 8             # minibatches per epoch (batch 1024 -> 128 each)
+  num_steps: 100                 # rollout length per env between updates (env steps): one whole
+                                 # episode, so every batch holds every phase of the ramp
+  num_minibatches: 16            # minibatches per epoch (batch 3200 -> 200 each)
   update_epochs: 5               # passes over the rollout per update
   learning_rate: 1.0e-3          # Adam step size at the start
   anneal_lr: true                # decay the step size linearly to 0
@@ -73,7 +74,7 @@ curriculum:
   rule: adaptive                 # fixed | adaptive
   stage_fractions: [1, 1, 1, 1, 1, 3]  # fixed rule: share of the step budget per stage
   success_threshold: 0.6         # adaptive: smoothed training success that ends a stage
-  window_updates: 15             # adaptive: updates averaged for success and plateau
+  window_updates: 5              # adaptive: updates averaged for success and plateau (16k steps)
   plateau_min_gain: 20.0         # adaptive: smoothed return gain (per window) below which a stage has plateaued
   min_stage_fraction: 0.03       # adaptive: shortest stage, fraction of the budget
   max_stage_fraction: 0.12       # adaptive: longest non-final stage, fraction of the budget

@@ -18,9 +18,37 @@ use complexity_curriculum::run::RunDir;
 use complexity_curriculum::task::TaskKind;
 use complexity_curriculum::train::{redraw_plots, train, TrainOptions};
 use complexity_curriculum::{Error, Result};
+use std::io::Write;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
+
+/// `println!` that ends the program quietly when the reader has gone
+/// (`eval ... | head -1`): `println!` panics on a broken pipe.
+macro_rules! out {
+    ($($arg:tt)*) => {
+        print_line(format_args!($($arg)*))
+    };
+}
+
+fn print_line(args: std::fmt::Arguments) {
+    let mut stdout = std::io::stdout().lock();
+    if let Err(e) = stdout
+        .write_fmt(args)
+        .and_then(|()| stdout.write_all(b"\n"))
+    {
+        // 141 = 128 + SIGPIPE, what a shell reports for a tool killed by it.
+        let code = if e.kind() == std::io::ErrorKind::BrokenPipe {
+            141
+        } else {
+            1
+        };
+        if code == 1 {
+            eprintln!("error: writing to stdout: {e}");
+        }
+        std::process::exit(code);
+    }
+}
 
 #[derive(Parser)]
 #[command(
@@ -282,7 +310,7 @@ fn run(cli: Cli) -> Result<()> {
                 let config = load_config(task, config.as_ref())?;
                 for &n in &counts {
                     let path = write_mjcf(&config, n, &out)?;
-                    println!("wrote {}", path.display());
+                    out!("wrote {}", path.display());
                 }
             }
             Ok(())
@@ -348,7 +376,7 @@ fn run(cli: Cli) -> Result<()> {
             };
             let summary = train(&cfg, &run, &opts)?;
             if let Some(last) = &summary.last {
-                println!(
+                out!(
                     "{} steps in {:.0} s ({} updates): last return {:.1}, success {:.0}%, final distance {:.2} cm; learner share of wall time {:.0}%",
                     summary.steps,
                     summary.wall_s,
@@ -359,7 +387,7 @@ fn run(cli: Cli) -> Result<()> {
                     100.0 * summary.learner_share
                 );
             }
-            println!("run folder: {}", run.root().display());
+            out!("run folder: {}", run.root().display());
             if summary.interrupted {
                 return Err(Error::Interrupted(format!(
                     "checkpoint written; continue with: complexity-curriculum train --resume {}",
@@ -392,7 +420,7 @@ fn run(cli: Cli) -> Result<()> {
                 seed,
                 threads as usize,
             )?;
-            println!(
+            out!(
                 "{} at N={}: success {:.1}% over {} episodes ({} actions), mean return {:.1}, mean final distance {:.2} cm (checkpoint {}, step {})",
                 r.task,
                 r.segments,
@@ -404,14 +432,14 @@ fn run(cli: Cli) -> Result<()> {
                 policy.checkpoint.display(),
                 policy.meta.step
             );
-            println!(
+            out!(
                 "{}",
                 serde_json::to_string(&r).map_err(|e| Error::Usage(e.to_string()))?
             );
             Ok(())
         }
         Command::Layout { task } => {
-            print!("{}", task.layout().markdown_table());
+            out!("{}", task.layout().markdown_table().trim_end());
             Ok(())
         }
         Command::Compare {
@@ -437,8 +465,8 @@ fn run(cli: Cli) -> Result<()> {
             compare(&cfg, seeds, steps, &out, episodes as usize, interrupt)?;
             let md = std::fs::read_to_string(out.join("compare.md"))
                 .map_err(|e| Error::io("read", out.join("compare.md"), e))?;
-            println!("{md}");
-            println!("wrote {}", out.display());
+            out!("{md}");
+            out!("wrote {}", out.display());
             Ok(())
         }
         Command::Export {
@@ -471,7 +499,7 @@ fn run(cli: Cli) -> Result<()> {
                 let mut actor = Actor::Policy(&mut policy.learner);
                 export(&policy.config, &mut actor, n, episodes as usize, seed, &out)?
             };
-            println!(
+            out!(
                 "wrote {}: {} messages, {} episodes, {:.2} s of simulation, {} bytes",
                 out.display(),
                 summary.messages,
@@ -510,7 +538,7 @@ fn run(cli: Cli) -> Result<()> {
                     every: every as usize,
                 },
             )?;
-            println!(
+            out!(
                 "drew {} frames and {} from episode {} of {}",
                 r.frames.len(),
                 r.filmstrip.display(),
@@ -544,7 +572,7 @@ fn run(cli: Cli) -> Result<()> {
                     seed,
                 },
             };
-            println!("{}", run_fidelity(&config, segments, mode)?);
+            out!("{}", run_fidelity(&config, segments, mode)?);
             Ok(())
         }
         Command::Reachable {
@@ -564,18 +592,18 @@ fn run(cli: Cli) -> Result<()> {
                 seed,
                 plot.as_deref(),
             )?;
-            println!("{}", r.summary());
+            out!("{}", r.summary());
             if let Some(p) = &plot {
-                println!("wrote {}", p.display());
+                out!("wrote {}", p.display());
             }
-            println!(
+            out!(
                 "{}",
                 serde_json::to_string(&r).map_err(|e| Error::Usage(e.to_string()))?
             );
             Ok(())
         }
         Command::Plot { run } => {
-            println!("wrote {}", redraw_plots(&run)?.display());
+            out!("wrote {}", redraw_plots(&run)?.display());
             Ok(())
         }
         Command::BenchEnv {
@@ -597,7 +625,7 @@ fn run(cli: Cli) -> Result<()> {
                 envs,
                 rounds as usize,
             )?;
-            println!(
+            out!(
                 "{} N={} ({} hinges), dt {} s {}, {} physics steps/action, {} envs on {} thread(s)",
                 r.task,
                 r.segments,
@@ -608,11 +636,11 @@ fn run(cli: Cli) -> Result<()> {
                 r.envs,
                 r.threads
             );
-            println!(
+            out!(
                 "  env steps/s {:>10.0}   raw mj_step/s {:>10.0}   overhead {:+.1}%   (median of {} rounds)",
                 r.env_steps_per_s, r.raw_mj_steps_per_s, r.overhead_pct, r.rounds
             );
-            println!(
+            out!(
                 "{}",
                 serde_json::to_string(&r)
                     .map_err(|e| complexity_curriculum::Error::Usage(e.to_string()))?

@@ -194,3 +194,20 @@ fn export_random_then_render_and_a_truncated_recording_is_an_error() {
     assert!(!out.status.success() && !err.contains("panicked"), "{err}");
     assert!(err.contains("cut.mcap"), "{err}");
 }
+
+#[test]
+fn a_closed_stdout_ends_the_command_quietly_not_with_a_panic() {
+    // `complexity-curriculum layout ... | head -1`: the reader is gone
+    // before the command writes (closed before it starts, so no race).
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let out = bin()
+        .args(["layout", "--task", "planar_reach"])
+        .stdout(writer)
+        .stderr(std::process::Stdio::piped())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(out.status.code(), Some(141), "{stderr}");
+}

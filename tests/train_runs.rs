@@ -187,7 +187,7 @@ fn a_short_reaching_run_beats_random_actions() {
     c.physics.physics_dt_s = Auto::Fixed(0.001);
     c.curriculum.enabled = false;
     c.train.segments = 2;
-    c.train.total_steps = 40_960;
+    c.train.total_steps = 64_000;
     c.train.env_threads = 2;
     c.train.checkpoint_every_updates = 100;
     c.validate().unwrap();
@@ -212,9 +212,9 @@ fn a_short_reaching_run_beats_random_actions() {
         "trained: return {:.0}, distance {:.2} cm, success {:.2}; random: return {:.0}, distance {:.2} cm",
         trained.mean_return, trained.mean_final_distance_cm, trained.success_rate, random.mean_return, random.mean_final_distance_cm
     );
-    // Measured (seed 0, 40k steps): trained 7545 / 1.35 cm (sampled actions
-    // 3585 / 1.72 cm) against random -6467 / 6.6 cm; the margins below leave
-    // room for platform drift.
+    // Measured (seed 0, 64k steps = 20 updates of 32 whole episodes):
+    // trained 2038 / 2.34 cm (sampled actions -593 / 2.59 cm) against random
+    // -6467 / 6.6 cm; the margins below leave room for platform drift.
     assert!(
         trained.mean_return > random.mean_return + 1500.0,
         "trained {} vs random {}",
@@ -231,7 +231,10 @@ fn a_short_reaching_run_beats_random_actions() {
         "sampled: return {:.0}, distance {:.2} cm",
         sampled.mean_return, sampled.mean_final_distance_cm
     );
-    assert_eq!(sampled, again, "the same seed gives the same sampled episodes");
+    assert_eq!(
+        sampled, again,
+        "the same seed gives the same sampled episodes"
+    );
     assert!(trained.deterministic && !sampled.deterministic);
     assert_ne!(sampled.mean_return, trained.mean_return);
     assert!(sampled.mean_return > random.mean_return + 1000.0);

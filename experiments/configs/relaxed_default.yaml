@@ -1,4 +1,4 @@
 env:
   torque_rate_per_s: 20.0
 physics:
-  physics_dt_s: 0.001   # the relaxed ramp is not covered by the auto table; 1 ms as the runs recorded here
+  physics_dt_s: 0.001   # the relaxed ramp is not covered by the auto table

@@ -1,0 +1,2 @@
+# no overrides: the embedded defaults
+{}

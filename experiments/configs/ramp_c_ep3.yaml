@@ -1,0 +1,5 @@
+ppo:
+  num_envs: 16
+  num_steps: 100
+  num_minibatches: 8
+  update_epochs: 3
