@@ -1,4 +1,5 @@
-//! Deterministic evaluation of a trained policy on fresh episodes, at any N.
+//! Evaluation of a trained policy on fresh episodes, at any N: the policy's
+//! mean actions (what `eval` reports by default) or sampled ones.
 
 use crate::config::Config;
 use crate::env::{EnvModel, VecEnv};

@@ -37,16 +37,12 @@ fn print_line(args: std::fmt::Arguments) {
         .write_fmt(args)
         .and_then(|()| stdout.write_all(b"\n"))
     {
-        // 141 = 128 + SIGPIPE, what a shell reports for a tool killed by it.
-        let code = if e.kind() == std::io::ErrorKind::BrokenPipe {
-            141
-        } else {
-            1
-        };
-        if code == 1 {
-            eprintln!("error: writing to stdout: {e}");
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            // 128 + SIGPIPE: what a shell reports for a tool killed by it.
+            std::process::exit(141);
         }
-        std::process::exit(code);
+        eprintln!("error: writing to stdout: {e}");
+        std::process::exit(1);
     }
 }
 
