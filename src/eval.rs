@@ -62,8 +62,11 @@ pub fn load_policy(run: &Path, checkpoint: Option<&Path>) -> Result<LoadedPolicy
     })
 }
 
-/// Runs `episodes` deterministic episodes at `segments`. Episode k goes to
-/// env k mod n, so the result does not depend on the thread count.
+/// Runs `episodes` episodes at `segments` with the policy's mean actions
+/// (`deterministic`, what `eval` reports) or with actions sampled as in
+/// training, seeded by `seed` (training's success is measured on those; this
+/// tells the two apart). Episode k goes to env k mod n, so the result does
+/// not depend on the thread count.
 pub fn evaluate(
     config: &Config,
     learner: &mut Learner,
@@ -71,30 +74,16 @@ pub fn evaluate(
     episodes: usize,
     seed: u64,
     threads: usize,
+    deterministic: bool,
 ) -> Result<EvalReport> {
-    evaluate_with(config, segments, episodes, seed, threads, |obs| {
-        Ok(learner.act(obs, true)?.actions)
-    })
-}
-
-/// Like [`evaluate`] with actions sampled from the policy, as in training:
-/// under a torque ramp the env responds to the sign of (action - applied
-/// torque), so the sampled policy can behave quite unlike its mean, and this
-/// tells the two apart. The samples are seeded by `seed`.
-pub fn evaluate_stochastic(
-    config: &Config,
-    learner: &mut Learner,
-    segments: usize,
-    episodes: usize,
-    seed: u64,
-    threads: usize,
-) -> Result<EvalReport> {
-    learner.reseed(seed);
+    if !deterministic {
+        learner.reseed(seed);
+    }
     let report = evaluate_with(config, segments, episodes, seed, threads, |obs| {
-        Ok(learner.act(obs, false)?.actions)
+        Ok(learner.act(obs, deterministic)?.actions)
     })?;
     Ok(EvalReport {
-        deterministic: false,
+        deterministic,
         ..report
     })
 }

@@ -11,7 +11,7 @@ use complexity_curriculum::commands::mjcf::{write_mjcf, COMMITTED_SEGMENTS};
 use complexity_curriculum::commands::reachable::reachable;
 use complexity_curriculum::commands::timestamp::utc_timestamp;
 use complexity_curriculum::config::Config;
-use complexity_curriculum::eval::{evaluate, evaluate_stochastic, load_policy};
+use complexity_curriculum::eval::{evaluate, load_policy};
 use complexity_curriculum::mujoco::Integrator;
 use complexity_curriculum::record::{read_recording, render_recording, RenderOptions};
 use complexity_curriculum::run::RunDir;
@@ -403,18 +403,14 @@ fn run(cli: Cli) -> Result<()> {
         } => {
             let mut policy = load_policy(&run, checkpoint.as_deref())?;
             let segments = segments.unwrap_or(policy.meta.segments.max(1));
-            let run_eval = if stochastic {
-                evaluate_stochastic
-            } else {
-                evaluate
-            };
-            let r = run_eval(
+            let r = evaluate(
                 &policy.config,
                 &mut policy.learner,
                 segments,
                 episodes as usize,
                 seed,
                 threads as usize,
+                !stochastic,
             )?;
             out!(
                 "{} at N={}: success {:.1}% over {} episodes ({} actions), mean return {:.1}, mean final distance {:.2} cm (checkpoint {}, step {})",

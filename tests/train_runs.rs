@@ -3,7 +3,7 @@
 
 use complexity_curriculum::config::{Auto, Config};
 use complexity_curriculum::curriculum::SwitchRule;
-use complexity_curriculum::eval::{evaluate, evaluate_stochastic, evaluate_with};
+use complexity_curriculum::eval::{evaluate, evaluate_with};
 use complexity_curriculum::run::{read_metrics, RunDir};
 use complexity_curriculum::task::TaskKind;
 use complexity_curriculum::train::{train, TrainOptions, Trainer};
@@ -200,7 +200,7 @@ fn a_short_reaching_run_beats_random_actions() {
     t.checkpoint().unwrap();
     drop(t);
     let mut policy = complexity_curriculum::eval::load_policy(run.root(), None).unwrap();
-    let trained = evaluate(&c, &mut policy.learner, 2, 32, 99, 2).unwrap();
+    let trained = evaluate(&c, &mut policy.learner, 2, 32, 99, 2, true).unwrap();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
     let random = evaluate_with(&c, 2, 32, 99, 2, |obs| {
         Ok((0..obs.len() / 88 * 4)
@@ -216,17 +216,17 @@ fn a_short_reaching_run_beats_random_actions() {
     // trained 2038 / 2.34 cm (sampled actions -593 / 2.59 cm) against random
     // -6467 / 6.6 cm; the margins below leave room for platform drift.
     assert!(
-        trained.mean_return > random.mean_return + 1500.0,
+        trained.mean_return > random.mean_return + 3000.0,
         "trained {} vs random {}",
         trained.mean_return,
         random.mean_return
     );
-    assert!(trained.mean_final_distance_cm < 0.75 * random.mean_final_distance_cm);
+    assert!(trained.mean_final_distance_cm < 0.5 * random.mean_final_distance_cm);
 
     // Sampled actions (as in training) are seeded by the evaluation seed and
     // do better than random ones too.
-    let sampled = evaluate_stochastic(&c, &mut policy.learner, 2, 32, 99, 2).unwrap();
-    let again = evaluate_stochastic(&c, &mut policy.learner, 2, 32, 99, 2).unwrap();
+    let sampled = evaluate(&c, &mut policy.learner, 2, 32, 99, 2, false).unwrap();
+    let again = evaluate(&c, &mut policy.learner, 2, 32, 99, 2, false).unwrap();
     println!(
         "sampled: return {:.0}, distance {:.2} cm",
         sampled.mean_return, sampled.mean_final_distance_cm

@@ -151,6 +151,7 @@ pub fn compare(
                 episodes,
                 eval_seed,
                 c.train.env_threads,
+                true,
             )?;
             let mut cross = Vec::new();
             for &n in &CROSS_SEGMENTS {
@@ -161,6 +162,7 @@ pub fn compare(
                     episodes.min(50),
                     eval_seed,
                     c.train.env_threads,
+                    true,
                 )?;
                 cross.push(r.success_rate);
             }
