@@ -26,7 +26,8 @@ pub struct EvalReport {
     pub mean_final_distance_cm: f64,
     /// Seed of the evaluation episodes.
     pub seed: u64,
-    /// Whether actions were the policy's means (the default) or samples.
+    /// False when [`evaluate`] sampled the policy's actions; true for its
+    /// mean actions and for any actor given to [`evaluate_with`].
     pub deterministic: bool,
 }
 
