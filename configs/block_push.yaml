@@ -56,6 +56,8 @@ ppo:
   obs_clip: 10.0                 # clip normalized observations to +-this
   reward_clip: 10.0              # clip scaled rewards to +-this
   adam_eps: 1.0e-5               # Adam epsilon
+  rollout_workers: true          # workers own a chunk of the envs and a policy copy: no per-step join
+  overlap: false                 # collect the next rollout during the update (policy one update stale)
 
 train:
   total_steps: 10000000            # env steps to train (--steps)

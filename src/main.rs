@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand};
 use complexity_curriculum::arm::MAX_SEGMENTS;
 use complexity_curriculum::commands::bench_env::bench_env;
+use complexity_curriculum::commands::bench_train::{bench_train, RolloutMode};
 use complexity_curriculum::commands::compare::compare;
 use complexity_curriculum::commands::export::{export, random_actor, Actor};
 use complexity_curriculum::commands::fidelity::{run_fidelity, FidelityMode};
@@ -247,6 +248,31 @@ enum Command {
         #[arg(long, value_parser = clap::value_parser!(u64).range(1..=4096))]
         envs: Option<u64>,
         /// Measurement rounds; env and raw alternate, medians are reported.
+        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=100))]
+        rounds: u64,
+        /// Config file (task defaults otherwise).
+        #[arg(long)]
+        config: Option<PathBuf>,
+    },
+    /// Training steps/s of the rollout paths side by side, with the time per
+    /// step split by thread (physics, observation, inference, update, waiting).
+    BenchTrain {
+        /// Task.
+        #[arg(long, value_enum)]
+        task: TaskKind,
+        /// Segments per actuator (constant N).
+        #[arg(long, value_parser = segments_arg())]
+        segments: usize,
+        /// Env steps trained per round and mode.
+        #[arg(long, default_value_t = 200_000, value_parser = clap::value_parser!(u64).range(1..))]
+        steps: u64,
+        /// Env threads.
+        #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..=256))]
+        threads: u64,
+        /// Modes to compare, comma-separated: sync, workers, overlap.
+        #[arg(long, default_value = "sync,workers,overlap", value_delimiter = ',')]
+        modes: Vec<String>,
+        /// Rounds; the modes alternate within each, medians are reported.
         #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=100))]
         rounds: u64,
         /// Config file (task defaults otherwise).
@@ -596,6 +622,50 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::Plot { run } => {
             out!("wrote {}", redraw_plots(&run)?.display());
+            Ok(())
+        }
+        Command::BenchTrain {
+            task,
+            segments,
+            steps,
+            threads,
+            modes,
+            rounds,
+            config,
+        } => {
+            let config = load_config(task, config.as_ref())?;
+            let modes = modes
+                .iter()
+                .map(|m| m.parse::<RolloutMode>())
+                .collect::<Result<Vec<_>>>()?;
+            let r = bench_train(
+                &config,
+                segments,
+                steps,
+                threads as usize,
+                &modes,
+                rounds as usize,
+            )?;
+            for m in &r.modes {
+                out!(
+                    "{} N={} {} env threads, {}: {:.0} steps/s (rounds {:?}); core time {:.1} us/step, limit of {} cores {:.0} steps/s ({:.0}%)",
+                    r.task,
+                    r.segments,
+                    r.threads,
+                    m.mode.name(),
+                    m.steps_per_s,
+                    m.rounds_steps_per_s.iter().map(|x| x.round() as i64).collect::<Vec<_>>(),
+                    m.core_us_per_step,
+                    r.cores,
+                    m.core_limit_steps_per_s,
+                    100.0 * m.steps_per_s / m.core_limit_steps_per_s
+                );
+                out!("{}", m.table.trim_end());
+            }
+            out!(
+                "{}",
+                serde_json::to_string(&r).map_err(|e| Error::Usage(e.to_string()))?
+            );
             Ok(())
         }
         Command::BenchEnv {

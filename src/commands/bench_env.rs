@@ -2,7 +2,7 @@
 //! same model, side by side in one run.
 
 use crate::config::Config;
-use crate::env::{EnvModel, VecEnv};
+use crate::env::{ChunkWorker, EnvChunk, EnvModel, VecEnv};
 use crate::error::Result;
 use crate::mujoco::Data;
 use rand::{Rng, SeedableRng};
@@ -128,13 +128,45 @@ fn raw_rate(
     Ok(steps as f64 / start.elapsed().as_secs_f64())
 }
 
+/// Steps one chunk of envs through the round's actions on its own thread,
+/// as a rollout worker does: no barrier between the chunks.
+struct StepWorker<'a> {
+    actions: &'a [Vec<f32>],
+    iters: usize,
+    adim: usize,
+}
+
+impl ChunkWorker for StepWorker<'_> {
+    fn run(&mut self, chunk: EnvChunk<'_>) -> Result<()> {
+        let od = chunk.obs.len() / chunk.envs.len().max(1);
+        for i in 0..self.iters {
+            let a = &self.actions[i % self.actions.len()];
+            for (k, env) in chunk.envs.iter_mut().enumerate() {
+                let e = chunk.first_env + k;
+                env.step(
+                    &a[e * self.adim..(e + 1) * self.adim],
+                    &mut chunk.obs[k * od..(k + 1) * od],
+                    &mut chunk.final_obs[k * od..(k + 1) * od],
+                )?;
+            }
+        }
+        Ok(())
+    }
+}
+
 fn env_rate(vec: &mut VecEnv, actions: &[Vec<f32>], steps: usize) -> Result<f64> {
     let n = vec.len();
     let iters = steps.div_ceil(n);
+    let adim = vec.act_dim();
+    let mut workers: Vec<StepWorker<'_>> = (0..vec.chunk_count())
+        .map(|_| StepWorker {
+            actions,
+            iters,
+            adim,
+        })
+        .collect();
     let start = Instant::now();
-    for i in 0..iters {
-        vec.step(&actions[i % actions.len()])?;
-    }
+    vec.run_chunks(&mut workers)?;
     Ok((iters * n) as f64 / start.elapsed().as_secs_f64())
 }
 

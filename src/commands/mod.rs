@@ -1,6 +1,7 @@
 //! Every CLI command as a library function (main.rs only parses and prints).
 
 pub mod bench_env;
+pub mod bench_train;
 pub mod compare;
 mod compare_plot;
 pub mod export;

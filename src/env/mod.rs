@@ -5,5 +5,5 @@ mod single;
 mod vec_env;
 
 pub use model::{EnvModel, SavedState};
-pub use single::{Env, EpisodeStats, StepInfo};
-pub use vec_env::VecEnv;
+pub use single::{Env, EnvTiming, EpisodeStats, StepInfo};
+pub use vec_env::{ChunkWorker, EnvChunk, VecEnv};

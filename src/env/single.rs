@@ -9,6 +9,26 @@ use crate::task::{ArmState, Evaluation, Goal, BACKBONE_POINTS};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::sync::Arc;
+use std::time::Instant;
+
+/// Where an env's time went since the last [`Env::take_timing`], s: the
+/// physics (`mj_step` and the torque ramp) and the observation (backbone,
+/// task observation, reward and success), resets included.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct EnvTiming {
+    /// Physics steps, s.
+    pub physics_s: f64,
+    /// Observation, reward and success, s.
+    pub observe_s: f64,
+}
+
+impl EnvTiming {
+    /// Adds another env's or interval's time.
+    pub fn add(&mut self, other: EnvTiming) {
+        self.physics_s += other.physics_s;
+        self.observe_s += other.observe_s;
+    }
+}
 
 /// Statistics of a finished episode.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -68,6 +88,7 @@ pub struct Env {
     episode_return: f64,
     divergences: u64,
     last: Evaluation,
+    timing: EnvTiming,
 }
 
 impl Env {
@@ -97,6 +118,7 @@ impl Env {
                 success: false,
                 terminated: false,
             },
+            timing: EnvTiming::default(),
             model,
         })
     }
@@ -131,6 +153,11 @@ impl Env {
         self.divergences
     }
 
+    /// The time spent since the last call, and restarts the count.
+    pub fn take_timing(&mut self) -> EnvTiming {
+        std::mem::take(&mut self.timing)
+    }
+
     /// The 20 backbone points (plane coordinates, m) as of the last
     /// observation.
     pub fn backbone_pos_m(&self) -> &[[f64; 2]] {
@@ -155,7 +182,9 @@ impl Env {
         self.applied_n_m.iter_mut().for_each(|t| *t = 0.0);
         self.step_in_episode = 0;
         self.episode_return = 0.0;
+        let t = Instant::now();
         self.observe(obs);
+        self.timing.observe_s += t.elapsed().as_secs_f64();
         Ok(())
     }
 
@@ -205,6 +234,7 @@ impl Env {
         let m = self.model.clone();
         let max_step = m.torque_step_n_m;
         let mut diverged = false;
+        let t_physics = Instant::now();
         for _ in 0..m.substeps {
             for (a, (&ctrl, applied)) in m
                 .ctrl_index
@@ -241,7 +271,10 @@ impl Env {
                 .all(|x| x.is_finite());
         }
         self.step_in_episode += 1;
+        let t_observe = Instant::now();
         self.observe(obs);
+        self.timing.physics_s += (t_observe - t_physics).as_secs_f64();
+        self.timing.observe_s += t_observe.elapsed().as_secs_f64();
         let eval = self.last;
         let reward = if diverged { 0.0 } else { eval.reward };
         self.episode_return += reward;

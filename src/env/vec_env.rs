@@ -6,6 +6,26 @@ use crate::error::{Error, Result};
 use rayon::prelude::*;
 use std::sync::Arc;
 
+/// One worker's share of a [`VecEnv`]: consecutive envs with their rows of
+/// the current and final observations.
+pub struct EnvChunk<'a> {
+    /// Index of the first env of the chunk in the VecEnv.
+    pub first_env: usize,
+    /// The envs.
+    pub envs: &'a mut [Env],
+    /// Their current observations, `envs.len() * obs_dim` row-major.
+    pub obs: &'a mut [f32],
+    /// Their final-observation rows (see [`VecEnv::final_obs`]).
+    pub final_obs: &'a mut [f32],
+}
+
+/// Work a thread does on its own chunk of envs for as long as it likes
+/// (a whole rollout), with no barrier between the chunks.
+pub trait ChunkWorker: Send {
+    /// Runs on the chunk; the VecEnv's own pool calls it once per chunk.
+    fn run(&mut self, chunk: EnvChunk<'_>) -> Result<()>;
+}
+
 /// `n` environments with automatic reset. Env `i` draws from RNG stream `i`
 /// of the run seed, so trajectories are identical whatever the thread count.
 pub struct VecEnv {
@@ -125,6 +145,49 @@ impl VecEnv {
 
     fn chunk(&self) -> usize {
         self.envs.len().div_ceil(self.threads)
+    }
+
+    /// The number of chunks [`VecEnv::run_chunks`] hands out: one per
+    /// thread (fewer when the envs do not fill the last thread).
+    pub fn chunk_count(&self) -> usize {
+        self.envs.len().div_ceil(self.chunk())
+    }
+
+    /// Runs `workers[k]` on chunk k, each on its own pool thread, until all
+    /// are done: the chunks never wait on each other (unlike
+    /// [`VecEnv::step`], which joins the threads at every step).
+    /// `workers.len()` must equal [`VecEnv::chunk_count`].
+    pub fn run_chunks<W: ChunkWorker>(&mut self, workers: &mut [W]) -> Result<()> {
+        let chunks = self.chunk_count();
+        if workers.len() != chunks {
+            return Err(Error::Usage(format!(
+                "run_chunks needs one worker per chunk: {chunks} chunks, {} workers",
+                workers.len()
+            )));
+        }
+        let (chunk, dim) = (self.chunk(), self.obs_dim);
+        let parts = self
+            .envs
+            .chunks_mut(chunk)
+            .zip(self.obs.chunks_mut(chunk * dim))
+            .zip(self.final_obs.chunks_mut(chunk * dim))
+            .enumerate()
+            .map(|(k, ((envs, obs), final_obs))| EnvChunk {
+                first_env: k * chunk,
+                envs,
+                obs,
+                final_obs,
+            });
+        match &self.pool {
+            None => workers
+                .iter_mut()
+                .zip(parts)
+                .try_for_each(|(w, c)| w.run(c)),
+            Some(pool) => {
+                let jobs: Vec<(&mut W, EnvChunk<'_>)> = workers.iter_mut().zip(parts).collect();
+                pool.install(move || jobs.into_par_iter().try_for_each(|(w, c)| w.run(c)))
+            }
+        }
     }
 
     /// Resets every env; returns the first observations.

@@ -55,6 +55,17 @@ pub struct PpoConfig {
     pub reward_clip: f64,
     /// Adam's epsilon (dimensionless).
     pub adam_eps: f64,
+    /// Collect rollouts with workers that each own a chunk of the envs and
+    /// a copy of the policy, stepping the whole rollout without waiting for
+    /// each other (with more than one env thread). False: the synchronous
+    /// path, inference on the main thread and the env threads joined at
+    /// every step (kept for comparison; one env thread always uses it
+    /// unless `overlap` is on).
+    pub rollout_workers: bool,
+    /// Collect rollout k+1 while the learner updates on rollout k, with the
+    /// policy from before that update (one update stale); the clipped
+    /// objective uses the log-probabilities of the policy that acted.
+    pub overlap: bool,
 }
 
 impl Default for PpoConfig {
@@ -83,6 +94,8 @@ impl Default for PpoConfig {
             obs_clip: 10.0,
             reward_clip: 10.0,
             adam_eps: 1e-5,
+            rollout_workers: true,
+            overlap: false,
         }
     }
 }

@@ -229,19 +229,12 @@ impl Learner {
         let norm_obs = self.normalize_obs(obs);
         let (mean, values) = self.infer(&norm_obs, n)?;
         let log_std = self.policy.log_std_values()?;
-        let std: Vec<f32> = log_std.iter().map(|l| l.exp()).collect();
-        let actions = if deterministic {
-            mean.clone()
+        let rng = if deterministic {
+            None
         } else {
-            let mut noise = vec![0.0f64; n * ad];
-            fill_standard_normal(&mut self.rng, &mut noise);
-            mean.iter()
-                .zip(&noise)
-                .enumerate()
-                .map(|(i, (&m, &e))| m + std[i % ad] * e as f32)
-                .collect()
+            Some(&mut self.rng)
         };
-        let log_probs = gaussian_log_probs(&actions, &mean, &log_std);
+        let (actions, log_probs) = sample_actions(&mean, &log_std, n * ad, rng);
         Ok(ActOutput {
             actions,
             log_probs,
@@ -462,8 +455,35 @@ fn minibatch_advantages(all: &[f32], idx: &[u32], normalize: bool) -> Vec<f32> {
     a
 }
 
+/// Actions drawn from `N(mean, exp(log_std)^2)` with `rng` (the mean itself
+/// without one) and their log-probabilities; shared by the learner and the
+/// rollout workers' snapshots so both sample the same way.
+pub(crate) fn sample_actions(
+    mean: &[f32],
+    log_std: &[f32],
+    len: usize,
+    rng: Option<&mut ChaCha8Rng>,
+) -> (Vec<f32>, Vec<f32>) {
+    let ad = log_std.len().max(1);
+    let actions = match rng {
+        None => mean.to_vec(),
+        Some(rng) => {
+            let std: Vec<f32> = log_std.iter().map(|l| l.exp()).collect();
+            let mut noise = vec![0.0f64; len];
+            fill_standard_normal(rng, &mut noise);
+            mean.iter()
+                .zip(&noise)
+                .enumerate()
+                .map(|(i, (&m, &e))| m + std[i % ad] * e as f32)
+                .collect()
+        }
+    };
+    let log_probs = gaussian_log_probs(&actions, mean, log_std);
+    (actions, log_probs)
+}
+
 /// Sum over action dimensions of the diagonal Gaussian log-density.
-fn gaussian_log_probs(actions: &[f32], mean: &[f32], log_std: &[f32]) -> Vec<f32> {
+pub(crate) fn gaussian_log_probs(actions: &[f32], mean: &[f32], log_std: &[f32]) -> Vec<f32> {
     let ad = log_std.len();
     let constant: f64 = log_std.iter().map(|&l| l as f64).sum::<f64>() + ad as f64 * HALF_LN_2PI;
     let inv_std: Vec<f32> = log_std.iter().map(|&l| (-l).exp()).collect();

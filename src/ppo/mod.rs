@@ -33,6 +33,7 @@ mod learner;
 mod normalize;
 mod policy;
 mod random;
+mod snapshot;
 mod tanh;
 mod threads;
 
@@ -48,6 +49,7 @@ pub use init::orthogonal;
 pub use learner::{ActOutput, Learner, UpdateStats};
 pub use normalize::{RewardScaler, RunningMeanStd};
 pub use policy::{Linear, Mlp, Policy};
+pub use snapshot::ActorSnapshot;
 pub use tanh::{exp_f32, fast_tanh, tanh_f32};
 pub use threads::init_threads;
 

@@ -3,9 +3,15 @@
 
 mod config;
 mod episodes;
+mod rollout;
+mod timing;
 
 pub use config::TrainConfig;
 pub use episodes::EpisodeTally;
+pub use rollout::WorkerTiming;
+pub use timing::TrainTiming;
+
+use rollout::{assemble, RolloutWorker};
 
 use crate::config::Config;
 use crate::curriculum::{Schedule, StageProgress};
@@ -52,10 +58,14 @@ pub struct TrainSummary {
 const META_WALL: &str = "wall_s";
 const META_DIVERGENCES: &str = "divergences";
 const META_STAGE_START: &str = "stage_start_step";
+/// Set in a checkpoint written while a rollout was being collected
+/// (`ppo.overlap`): that rollout is not in the checkpoint, so a resumed run
+/// collects afresh.
+const META_IN_FLIGHT: &str = "rollout_in_flight";
 
 /// Env seed of a segment of the run: distinct per stage and per resume, so a
 /// resumed run does not replay the episodes it already saw.
-fn env_seed(seed: u64, stage: usize, update: u64) -> u64 {
+pub fn env_seed(seed: u64, stage: usize, update: u64) -> u64 {
     seed.wrapping_mul(0x9E37_79B9_7F4A_7C15)
         .wrapping_add((stage as u64) << 32)
         .wrapping_add(update)
@@ -80,6 +90,15 @@ pub struct Trainer {
     session: Instant,
     learner_s: f64,
     divergences_before: u64,
+    /// Rollout workers (empty on the synchronous path).
+    workers: Vec<RolloutWorker>,
+    /// A rollout for the next update was collected during the last update.
+    in_flight: bool,
+    /// Env steps collected and thrown away (in-flight rollouts at a stage
+    /// switch).
+    discarded_steps: u64,
+    timing: TrainTiming,
+    resume_note: Option<String>,
 }
 
 impl Trainer {
@@ -131,6 +150,14 @@ impl Trainer {
         let metrics = MetricsWriter::open(&run.metrics_path())?;
         let n = ppo.num_envs;
         let vec = Self::build_envs(config, run, &schedule, update)?;
+        let resume_note = match extra(META_IN_FLIGHT).as_deref() {
+            Some("discarded") => Some(format!(
+                "resuming at update {update}: the rollout that was being collected at the stop \
+                 (policy of update {}) is not in the checkpoint; collecting afresh",
+                update.saturating_sub(1)
+            )),
+            _ => None,
+        };
         let mut trainer = Trainer {
             total_updates: config.train.total_steps.div_ceil(ppo.batch_size() as u64),
             buffer: RolloutBuffer::new(ppo.num_steps, n, obs_dim, act_dim),
@@ -150,9 +177,64 @@ impl Trainer {
             prev_dones: vec![true; n],
             session: Instant::now(),
             learner_s: 0.0,
+            workers: Vec::new(),
+            in_flight: false,
+            discarded_steps: 0,
+            timing: TrainTiming::default(),
+            resume_note,
         };
         trainer.learner.observe_obs(trainer.vec.obs());
+        trainer.build_workers()?;
         Ok(trainer)
+    }
+
+    /// Whether rollouts are collected by workers (see `ppo.rollout_workers`):
+    /// one env thread without overlap keeps the synchronous path, exactly.
+    fn uses_workers(config: &Config) -> bool {
+        config.ppo.overlap || (config.ppo.rollout_workers && config.train.env_threads > 1)
+    }
+
+    /// One worker per chunk of the current envs.
+    fn build_workers(&mut self) -> Result<()> {
+        self.workers.clear();
+        if !Self::uses_workers(&self.config) {
+            return Ok(());
+        }
+        let (n, chunks) = (self.vec.len(), self.vec.chunk_count());
+        let per = n.div_ceil(chunks);
+        for k in 0..chunks {
+            let envs = per.min(n - k * per);
+            self.workers.push(RolloutWorker::new(
+                &self.learner,
+                envs,
+                self.config.ppo.num_steps,
+            )?);
+        }
+        Ok(())
+    }
+
+    /// What a resumed run should tell the user (e.g. a discarded in-flight
+    /// rollout), once.
+    pub fn take_resume_note(&mut self) -> Option<String> {
+        self.resume_note.take()
+    }
+
+    /// Where the wall time went so far (this session).
+    pub fn timing(&self) -> TrainTiming {
+        let mut t = self.timing.clone();
+        t.workers = self.workers.iter().map(|w| w.timing()).collect();
+        t
+    }
+
+    /// Whether a rollout for the next update is already collected (overlap).
+    pub fn rollout_in_flight(&self) -> bool {
+        self.in_flight
+    }
+
+    /// Env steps collected but not trained on (in-flight rollouts dropped at
+    /// stage switches).
+    pub fn discarded_steps(&self) -> u64 {
+        self.discarded_steps
     }
 
     /// Builds the current stage's scene (writing it into the run folder),
@@ -206,15 +288,108 @@ impl Trainer {
     /// on (the observation layout does not depend on N).
     pub fn advance_stage(&mut self) -> Result<()> {
         self.divergences_before += self.vec.divergences();
+        if self.in_flight {
+            // Collected at the old N: not what the new stage trains on.
+            self.in_flight = false;
+            self.discarded_steps += self.config.ppo.batch_size() as u64;
+        }
         self.schedule.advance(self.step);
         self.vec = Self::build_envs(&self.config, &self.run, &self.schedule, self.update)?;
         self.prev_dones.iter_mut().for_each(|d| *d = true);
         self.learner.observe_obs(self.vec.obs());
+        self.workers
+            .iter_mut()
+            .for_each(RolloutWorker::restart_episodes);
         Ok(())
+    }
+
+    /// Starts every worker on rollout `rollout` with the current policy.
+    fn begin_rollout(&mut self, rollout: u64) -> Result<()> {
+        let seed = self.config.train.seed;
+        for (k, w) in self.workers.iter_mut().enumerate() {
+            w.begin(&self.learner, seed, rollout, k)?;
+        }
+        Ok(())
+    }
+
+    /// Collects with the workers (blocking) and records the wall time.
+    fn collect_now(&mut self) -> Result<()> {
+        let t = Instant::now();
+        self.vec.run_chunks(&mut self.workers)?;
+        let wall = t.elapsed().as_secs_f64();
+        self.workers.iter_mut().for_each(|w| w.add_wall(wall));
+        self.timing.main_wait_s += wall;
+        Ok(())
+    }
+
+    /// The update on the workers' path; with overlap, collects the next
+    /// rollout while it learns.
+    fn run_update_workers(&mut self) -> Result<MetricsRow> {
+        let ppo = self.config.ppo.clone();
+        let t0 = Instant::now();
+        if !self.in_flight {
+            self.begin_rollout(self.update)?;
+            self.collect_now()?;
+        }
+        self.in_flight = false;
+        let rollout_s = t0.elapsed().as_secs_f64();
+        let ta = Instant::now();
+        let tally = assemble(
+            &self.workers,
+            &mut self.learner,
+            &mut self.buffer,
+            ppo.gamma,
+            ppo.gae_lambda,
+        )?;
+        self.timing.main_assemble_s += ta.elapsed().as_secs_f64();
+        let progress = self.update as f64 / self.total_updates as f64;
+        let last = self.update + 1 >= self.total_updates;
+        let stats = if ppo.overlap && !last {
+            // Rollout k+1 with the policy from before update k.
+            self.begin_rollout(self.update + 1)?;
+            let (vec, workers, learner, buffer) = (
+                &mut self.vec,
+                &mut self.workers,
+                &mut self.learner,
+                &self.buffer,
+            );
+            let tc = Instant::now();
+            let (collected, updated, update_s) = std::thread::scope(|s| {
+                let collector = s.spawn(move || -> Result<f64> {
+                    let t = Instant::now();
+                    vec.run_chunks(workers)?;
+                    Ok(t.elapsed().as_secs_f64())
+                });
+                let tu = Instant::now();
+                let updated = learner.update(buffer, progress);
+                let update_s = tu.elapsed().as_secs_f64();
+                let collected = collector.join().unwrap_or_else(|_| {
+                    Err(Error::Usage("a rollout worker thread panicked".into()))
+                });
+                (collected, updated, update_s)
+            });
+            let wall = collected?;
+            let stats = updated?;
+            self.workers.iter_mut().for_each(|w| w.add_wall(wall));
+            self.timing.main_update_s += update_s;
+            self.timing.main_wait_s += (tc.elapsed().as_secs_f64() - update_s).max(0.0);
+            self.in_flight = true;
+            stats
+        } else {
+            let stats = self.learner.update(&self.buffer, progress)?;
+            self.timing.main_update_s += stats.learner_time_s;
+            stats
+        };
+        let inference_s: f64 = self.workers.iter().map(|w| w.timing().inference_s).sum();
+        self.learner_s = inference_s + self.timing.main_update_s;
+        self.finish_row(&ppo, t0, rollout_s, tally, stats)
     }
 
     /// Collects one rollout, updates the policy and appends a metrics row.
     pub fn run_update(&mut self) -> Result<MetricsRow> {
+        if !self.workers.is_empty() {
+            return self.run_update_workers();
+        }
         let ppo = self.config.ppo.clone();
         let n = ppo.num_envs;
         let obs_dim = self.vec.obs_dim();
@@ -271,6 +446,21 @@ impl Trainer {
         let progress = self.update as f64 / self.total_updates as f64;
         let stats = self.learner.update(&self.buffer, progress)?;
         self.learner_s += infer_s + stats.learner_time_s;
+        self.timing.main_update_s += stats.learner_time_s;
+        self.timing.main_inference_s += infer_s;
+        self.timing.main_env_s += rollout_s - infer_s;
+        self.finish_row(&ppo, t0, rollout_s, tally, stats)
+    }
+
+    /// Counts the update's steps and writes its metrics row.
+    fn finish_row(
+        &mut self,
+        ppo: &crate::ppo::PpoConfig,
+        t0: Instant,
+        rollout_s: f64,
+        tally: EpisodeTally,
+        stats: crate::ppo::UpdateStats,
+    ) -> Result<MetricsRow> {
         let batch = ppo.batch_size() as u64;
         self.step += batch;
         self.update += 1;
@@ -295,6 +485,7 @@ impl Trainer {
             learner_s: stats.learner_time_s,
             divergences: self.divergences_before + self.vec.divergences(),
         };
+        self.timing.steps += batch;
         self.metrics.append(&row)?;
         self.history.push(row.clone());
         Ok(row)
@@ -325,6 +516,9 @@ impl Trainer {
         );
         meta.extra
             .insert("task".into(), self.config.task.name().into());
+        if self.in_flight {
+            meta.extra.insert(META_IN_FLIGHT.into(), "discarded".into());
+        }
         self.learner
             .save(&self.run.checkpoint_path(self.update), &meta)?;
         self.run
@@ -361,6 +555,9 @@ pub fn redraw_plots(root: &Path) -> Result<PathBuf> {
 pub fn train(config: &Config, run: &RunDir, opts: &TrainOptions) -> Result<TrainSummary> {
     let mut t = Trainer::new(config, run, opts.resume)?;
     let bar = progress_bar(opts.progress, config.train.total_steps, t.step());
+    if let Some(note) = t.take_resume_note() {
+        bar.println(note);
+    }
     let mut interrupted = false;
     while !t.finished() {
         let row = t.run_update()?;
@@ -381,6 +578,13 @@ pub fn train(config: &Config, run: &RunDir, opts: &TrainOptions) -> Result<Train
         let last = t.finished();
         let u = t.updates();
         if switch && !last {
+            if t.rollout_in_flight() {
+                bar.println(format!(
+                    "step {}: the rollout collected during the last update (N = {}) is dropped at the switch",
+                    row.step,
+                    t.schedule().segments()
+                ));
+            }
             t.advance_stage()?;
             bar.println(format!(
                 "step {}: stage {} -> N = {}",
@@ -396,6 +600,12 @@ pub fn train(config: &Config, run: &RunDir, opts: &TrainOptions) -> Result<Train
             t.plot()?;
         }
         if interrupted {
+            if t.rollout_in_flight() {
+                bar.println(format!(
+                    "stopping at update {u}: the rollout collected during it is not kept \
+                     (--resume collects afresh)"
+                ));
+            }
             break;
         }
     }

@@ -1,0 +1,185 @@
+//! `bench-train`: training steps per second of the rollout paths side by
+//! side (synchronous, workers, workers with overlap), with the wall time per
+//! step split by thread into physics, observation, inference, update and
+//! waiting, so a user sees what sets the pace.
+
+use crate::config::Config;
+use crate::error::{Error, Result};
+use crate::run::RunDir;
+use crate::train::{TrainTiming, Trainer};
+use serde::Serialize;
+use std::path::PathBuf;
+use std::str::FromStr;
+use std::time::Instant;
+
+/// A way of collecting rollouts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RolloutMode {
+    /// Inference on the main thread, env threads joined at every step.
+    Sync,
+    /// Rollout workers with their own policy copy, no per-step join.
+    Workers,
+    /// Workers collecting the next rollout during the update.
+    Overlap,
+}
+
+impl RolloutMode {
+    /// Every mode, in the order a report lists them.
+    pub const ALL: [RolloutMode; 3] = [
+        RolloutMode::Sync,
+        RolloutMode::Workers,
+        RolloutMode::Overlap,
+    ];
+
+    /// The mode's name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            RolloutMode::Sync => "sync",
+            RolloutMode::Workers => "workers",
+            RolloutMode::Overlap => "overlap",
+        }
+    }
+
+    fn apply(self, config: &mut Config) {
+        config.ppo.rollout_workers = self != RolloutMode::Sync;
+        config.ppo.overlap = self == RolloutMode::Overlap;
+    }
+}
+
+impl FromStr for RolloutMode {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        RolloutMode::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| {
+                Error::Usage(format!(
+                    "--modes: unknown mode {s:?} (allowed: sync, workers, overlap)"
+                ))
+            })
+    }
+}
+
+/// One mode's result.
+#[derive(Debug, Clone, Serialize)]
+pub struct ModeReport {
+    /// The mode.
+    pub mode: RolloutMode,
+    /// Training env steps per second, median over rounds.
+    pub steps_per_s: f64,
+    /// Every round's figure, in the order run.
+    pub rounds_steps_per_s: Vec<f64>,
+    /// Core time per step (all threads' work, waits excluded), us, median round.
+    pub core_us_per_step: f64,
+    /// What the cores could do at best: cores / core time, steps/s.
+    pub core_limit_steps_per_s: f64,
+    /// The per-thread split of the median round, as a markdown table.
+    #[serde(skip)]
+    pub table: String,
+}
+
+/// What `bench-train` measures.
+#[derive(Debug, Clone, Serialize)]
+pub struct TrainBenchReport {
+    /// Task name.
+    pub task: String,
+    /// Segments per actuator.
+    pub segments: usize,
+    /// Env threads.
+    pub threads: usize,
+    /// Cores the machine offers.
+    pub cores: usize,
+    /// Steps trained per round and mode.
+    pub steps: u64,
+    /// One entry per mode.
+    pub modes: Vec<ModeReport>,
+}
+
+fn median_index(v: &[f64]) -> usize {
+    let mut idx: Vec<usize> = (0..v.len()).collect();
+    idx.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
+    idx[idx.len() / 2]
+}
+
+/// Trains `steps` steps at constant N in a scratch folder; returns steps/s
+/// (envs built beforehand, so only training counts) and the timing.
+fn one_round(config: &Config, scratch: &std::path::Path) -> Result<(f64, TrainTiming)> {
+    let run = RunDir::create(scratch)?;
+    let result = (|| {
+        let mut t = Trainer::new(config, &run, false)?;
+        let start = Instant::now();
+        while !t.finished() {
+            t.run_update()?;
+        }
+        let wall = start.elapsed().as_secs_f64();
+        Ok((t.step() as f64 / wall, t.timing()))
+    })();
+    let _ = std::fs::remove_dir_all(scratch);
+    result
+}
+
+/// Measures each mode `rounds` times, alternating, so all share the
+/// machine's drift.
+pub fn bench_train(
+    config: &Config,
+    segments: usize,
+    steps: u64,
+    threads: usize,
+    modes: &[RolloutMode],
+    rounds: usize,
+) -> Result<TrainBenchReport> {
+    if modes.is_empty() {
+        return Err(Error::Usage("--modes: give at least one mode".into()));
+    }
+    let mut base = config.clone();
+    base.curriculum.enabled = false;
+    base.train.segments = segments;
+    base.train.total_steps = steps;
+    base.train.env_threads = threads;
+    base.train.checkpoint_every_updates = u64::MAX;
+    base.train.plot_every_updates = u64::MAX;
+    base.validate()?;
+    let scratch_root: PathBuf =
+        std::env::temp_dir().join(format!("cc-bench-train-{}", std::process::id()));
+    let mut results: Vec<Vec<(f64, TrainTiming)>> = vec![Vec::new(); modes.len()];
+    let bar = super::progress_bar((rounds * modes.len()) as u64, "runs");
+    for round in 0..rounds.max(1) {
+        for (k, mode) in modes.iter().enumerate() {
+            let mut c = base.clone();
+            mode.apply(&mut c);
+            let dir = scratch_root.join(format!("{}-{round}", mode.name()));
+            results[k].push(one_round(&c, &dir)?);
+            bar.inc(1);
+        }
+    }
+    bar.finish_and_clear();
+    let _ = std::fs::remove_dir_all(&scratch_root);
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let modes = modes
+        .iter()
+        .zip(results)
+        .map(|(&mode, rs)| {
+            let rates: Vec<f64> = rs.iter().map(|r| r.0).collect();
+            let mid = median_index(&rates);
+            let timing = &rs[mid].1;
+            let core_us = timing.core_us_per_step();
+            ModeReport {
+                mode,
+                steps_per_s: rates[mid],
+                rounds_steps_per_s: rates,
+                core_us_per_step: core_us,
+                core_limit_steps_per_s: 1e6 * cores.min(threads + 1) as f64 / core_us,
+                table: timing.table(),
+            }
+        })
+        .collect();
+    Ok(TrainBenchReport {
+        task: config.task.name().into(),
+        segments,
+        threads,
+        cores,
+        steps,
+        modes,
+    })
+}
