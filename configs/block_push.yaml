@@ -67,15 +67,22 @@ train:
   checkpoint_every_updates: 10   # checkpoint cadence (also at the end and on Ctrl-C)
   keep_checkpoints: 3            # checkpoints kept
   plot_every_updates: 10         # plots/training.png refresh cadence
+  eval_every_steps: 100000       # top-N evaluation cadence, env steps (0 = never); excluded from wall_s
+  eval_episodes: 50              # episodes per evaluation (deterministic actions)
+  eval_seed: 777001              # seed of the evaluation episodes: the same in every arm
+  eval_segments: null            # top N to evaluate at; null = the last curriculum stage
 
 # The fidelity curriculum (the thesis's schedule). `train --segments N` turns it off.
 curriculum:
   enabled: true                  # train through the stages when --segments is not given
   stages: [2, 4, 5, 8, 10]       # segments per actuator of each stage, rising
-  rule: adaptive                 # fixed | adaptive
+  rule: adaptive                 # fixed | adaptive | gap (transfer gap, needs eval_every_steps)
   stage_fractions: [1, 1, 1, 1, 2]  # fixed rule: share of the step budget per stage
   success_threshold: 0.6         # adaptive: smoothed training success that ends a stage
   window_updates: 5              # adaptive: updates averaged for success and plateau
   plateau_min_gain: 20.0         # adaptive: smoothed return gain (per window) below which a stage has plateaued
-  min_stage_fraction: 0.03       # adaptive: shortest stage, fraction of the budget
-  max_stage_fraction: 0.15       # adaptive: longest non-final stage, fraction of the budget
+  min_stage_fraction: 0.03       # adaptive/gap: shortest stage, fraction of the budget
+  max_stage_fraction: 0.15       # adaptive/gap: longest non-final stage, fraction of the budget
+  gap_tolerance: 0.1             # gap: leave when current-N success exceeds top-N success by this
+  gap_patience_evals: 3          # gap: evaluations over which the top-N return must improve
+  gap_plateau_min_gain: 100.0    # gap: top-N return gain (best of the last evals) below which to leave

@@ -506,6 +506,18 @@ impl Config {
         if t.plot_every_updates == 0 {
             return Err(out_of_range("train.plot_every_updates", 0, "x >= 1"));
         }
+        t.validate_eval()
+            .map_err(|(field, value, allowed)| out_of_range(&field, value, allowed))?;
+        if self.curriculum.enabled
+            && self.curriculum.rule == crate::curriculum::SwitchRule::Gap
+            && t.eval_every_steps == 0
+        {
+            return Err(out_of_range(
+                "train.eval_every_steps",
+                0,
+                "x >= 1 (curriculum.rule gap decides at evaluations)",
+            ));
+        }
         Ok(())
     }
 

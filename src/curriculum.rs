@@ -1,14 +1,21 @@
 //! The fidelity curriculum: a schedule of stages, each a segment count N,
 //! and the rule that says when to move to the next.
 //!
-//! Two rules. *Fixed*: each stage gets a share of the step budget.
+//! Three rules. *Fixed*: each stage gets a share of the step budget.
 //! *Adaptive*: leave a stage when the training episodes' success rate
 //! (smoothed over `window_updates` updates) reaches `success_threshold`, or
 //! when the smoothed return has not improved by `plateau_min_gain` over
-//! `window_updates` updates — never before `min_stage_fraction` of the
-//! budget and always by `max_stage_fraction`. Both fractions are of the
-//! whole budget, so every stage is reached within `--steps`; the last stage
-//! takes what is left.
+//! `window_updates` updates. *Gap* (transfer gap): stay while the policy's
+//! success at the top N keeps up with its success at the current N, both
+//! measured on the run's fixed evaluation episodes (`train.eval_*`); leave
+//! when the gap opens beyond `gap_tolerance`, or when the top-N evaluation
+//! return has gained less than `gap_plateau_min_gain` over the last
+//! `gap_patience_evals` evaluations (the cheap N has taught what transfers,
+//! after Cutler et al.'s multi-fidelity RL, measured rather than modelled).
+//! Adaptive and gap never leave before `min_stage_fraction` of the budget
+//! and always by `max_stage_fraction`. Both fractions are of the whole
+//! budget, so every stage is reached within `--steps`; the last stage takes
+//! what is left.
 
 use serde::{Deserialize, Serialize};
 
@@ -20,6 +27,9 @@ pub enum SwitchRule {
     Fixed,
     /// On a success threshold or a plateau, within min/max stage lengths.
     Adaptive,
+    /// When the top-N success falls behind the current-N success, or the
+    /// top-N evaluation stops improving, within min/max stage lengths.
+    Gap,
 }
 
 /// The `curriculum:` section of a config.
@@ -46,6 +56,29 @@ pub struct CurriculumConfig {
     pub min_stage_fraction: f64,
     /// Adaptive rule: longest non-final stage, fraction of the whole budget.
     pub max_stage_fraction: f64,
+    /// Gap rule: leave a stage when success at the current N exceeds
+    /// success at the top N by more than this (fraction of episodes, 0..1).
+    #[serde(default = "default_gap_tolerance")]
+    pub gap_tolerance: f64,
+    /// Gap rule: evaluations over which the top-N return must gain
+    /// `gap_plateau_min_gain`, or the stage has taught what it can (count).
+    #[serde(default = "default_gap_patience")]
+    pub gap_patience_evals: usize,
+    /// Gap rule: the gain of the best top-N evaluation return over the last
+    /// `gap_patience_evals` evaluations below which the stage ends (return
+    /// units).
+    #[serde(default = "default_gap_min_gain")]
+    pub gap_plateau_min_gain: f64,
+}
+
+fn default_gap_tolerance() -> f64 {
+    0.1
+}
+fn default_gap_patience() -> usize {
+    3
+}
+fn default_gap_min_gain() -> f64 {
+    50.0
 }
 
 impl CurriculumConfig {
@@ -99,6 +132,23 @@ impl CurriculumConfig {
                 "x >= 0",
             );
         }
+        if !(0.0..=1.0).contains(&self.gap_tolerance) {
+            return err("gap_tolerance", self.gap_tolerance.to_string(), "0..=1");
+        }
+        if !(1..=1000).contains(&self.gap_patience_evals) {
+            return err(
+                "gap_patience_evals",
+                self.gap_patience_evals.to_string(),
+                "1..=1000",
+            );
+        }
+        if !(self.gap_plateau_min_gain >= 0.0 && self.gap_plateau_min_gain.is_finite()) {
+            return err(
+                "gap_plateau_min_gain",
+                self.gap_plateau_min_gain.to_string(),
+                "x >= 0",
+            );
+        }
         let k = (self.stages.len().max(2) - 1) as f64;
         if !(self.min_stage_fraction >= 0.0 && self.min_stage_fraction <= self.max_stage_fraction) {
             return err(
@@ -127,6 +177,28 @@ pub struct StageProgress {
     pub mean_return: f64,
     /// Success rate of the update's finished episodes (NaN if none).
     pub success_rate: f64,
+    /// Deterministic success at the top N on the fixed evaluation episodes
+    /// (NaN when this update did not evaluate).
+    pub eval_top_success: f64,
+    /// Mean return of that evaluation (NaN when none ran).
+    pub eval_top_return: f64,
+    /// Deterministic success on the same episodes at the current N (NaN
+    /// when none ran).
+    pub eval_current_success: f64,
+}
+
+impl StageProgress {
+    /// An update's training figures without an evaluation.
+    pub fn training(step: u64, mean_return: f64, success_rate: f64) -> StageProgress {
+        StageProgress {
+            step,
+            mean_return,
+            success_rate,
+            eval_top_success: f64::NAN,
+            eval_top_return: f64::NAN,
+            eval_current_success: f64::NAN,
+        }
+    }
 }
 
 /// Where a run is in its schedule, and the switch decision.
@@ -179,8 +251,16 @@ impl Schedule {
             plateau_min_gain: 0.0,
             min_stage_fraction: 0.0,
             max_stage_fraction: 0.5,
+            gap_tolerance: default_gap_tolerance(),
+            gap_patience_evals: default_gap_patience(),
+            gap_plateau_min_gain: default_gap_min_gain(),
         };
         Schedule::new(config, total_steps, 0, 0)
+    }
+
+    /// The rule in force.
+    pub fn rule(&self) -> SwitchRule {
+        self.config.rule
     }
 
     /// Current stage index.
@@ -225,15 +305,18 @@ impl Schedule {
         }
         let in_stage = p.step.saturating_sub(self.stage_start_step) as f64;
         let total = self.total_steps as f64;
+        if self.config.rule != SwitchRule::Fixed {
+            if in_stage < self.config.min_stage_fraction * total {
+                return false;
+            }
+            if in_stage >= self.config.max_stage_fraction * total {
+                return true;
+            }
+        }
         match self.config.rule {
             SwitchRule::Fixed => p.step >= self.fixed_end(),
+            SwitchRule::Gap => self.gap_says_move(),
             SwitchRule::Adaptive => {
-                if in_stage < self.config.min_stage_fraction * total {
-                    return false;
-                }
-                if in_stage >= self.config.max_stage_fraction * total {
-                    return true;
-                }
                 let w = self.config.window_updates;
                 let h = &self.history;
                 if h.len() < w {
@@ -255,6 +338,40 @@ impl Schedule {
                 now - before < self.config.plateau_min_gain
             }
         }
+    }
+
+    /// The transfer-gap decision at the latest evaluation of this stage.
+    fn gap_says_move(&self) -> bool {
+        let evals: Vec<&StageProgress> = self
+            .history
+            .iter()
+            .filter(|p| p.eval_top_success.is_finite() && p.eval_current_success.is_finite())
+            .collect();
+        let Some(last) = evals.last() else {
+            return false;
+        };
+        if !self
+            .history
+            .last()
+            .is_some_and(|p| p.eval_top_success.is_finite())
+        {
+            // Decide at evaluations only.
+            return false;
+        }
+        if last.eval_current_success - last.eval_top_success > self.config.gap_tolerance {
+            return true;
+        }
+        let k = self.config.gap_patience_evals;
+        if evals.len() <= k {
+            return false;
+        }
+        let best = |ps: &[&StageProgress]| {
+            ps.iter()
+                .map(|p| p.eval_top_return)
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        let (before, recent) = evals.split_at(evals.len() - k);
+        best(recent) - best(before) < self.config.gap_plateau_min_gain
     }
 
     /// Moves to the next stage, starting at `step`.
@@ -282,15 +399,81 @@ mod tests {
             plateau_min_gain: 1.0,
             min_stage_fraction: 0.1,
             max_stage_fraction: 0.4,
+            gap_tolerance: 0.1,
+            gap_patience_evals: 2,
+            gap_plateau_min_gain: 10.0,
         }
     }
 
     fn feed(s: &mut Schedule, step: u64, ret: f64, succ: f64) -> bool {
+        s.observe(StageProgress::training(step, ret, succ))
+    }
+
+    fn gap() -> Schedule {
+        let mut c = adaptive();
+        c.rule = SwitchRule::Gap;
+        c.validate().unwrap();
+        Schedule::new(c, 1000, 0, 0)
+    }
+
+    /// An update at `step` that evaluated: top-N success and return, and
+    /// current-N success.
+    fn eval(s: &mut Schedule, step: u64, top: f64, top_return: f64, current: f64) -> bool {
         s.observe(StageProgress {
-            step,
-            mean_return: ret,
-            success_rate: succ,
+            eval_top_success: top,
+            eval_top_return: top_return,
+            eval_current_success: current,
+            ..StageProgress::training(step, 0.0, 0.0)
         })
+    }
+
+    #[test]
+    fn gap_rule_stays_while_the_top_n_keeps_up_and_improves() {
+        let mut s = gap();
+        // Evaluations every 20 steps, both N alike, top-N return rising.
+        for (k, step) in (20..400).step_by(20).enumerate() {
+            let ret = 100.0 * k as f64;
+            let frac = (k as f64 / 30.0).min(0.9);
+            assert!(
+                !eval(&mut s, step, frac, ret, frac + 0.05),
+                "moved at {step} though the top N keeps up"
+            );
+            assert!(
+                !feed(&mut s, step + 10, -5.0, 0.0),
+                "decides at evaluations only"
+            );
+        }
+        assert!(
+            eval(&mut s, 400, 0.5, 9999.0, 0.5),
+            "the maximum must switch"
+        );
+    }
+
+    #[test]
+    fn gap_rule_moves_up_when_the_gap_opens_but_not_before_its_minimum() {
+        let mut s = gap();
+        // The current N succeeds, the top N does not: a gap of 0.6.
+        assert!(!eval(&mut s, 50, 0.1, 0.0, 0.7), "before the minimum");
+        assert!(eval(&mut s, 100, 0.1, 0.0, 0.7), "the gap opened");
+        s.advance(100);
+        // A gap within the tolerance does not move.
+        assert!(!eval(&mut s, 200, 0.6, 10.0, 0.68));
+        assert!(!eval(&mut s, 220, 0.62, 30.0, 0.7));
+    }
+
+    #[test]
+    fn gap_rule_moves_up_when_the_top_n_stops_improving() {
+        let mut s = gap();
+        assert!(!eval(&mut s, 100, 0.3, 100.0, 0.3));
+        assert!(!eval(&mut s, 120, 0.3, 200.0, 0.3));
+        assert!(
+            !eval(&mut s, 140, 0.3, 205.0, 0.3),
+            "gained 105 over the last 2"
+        );
+        assert!(
+            eval(&mut s, 160, 0.3, 201.0, 0.3),
+            "best of the last 2 (205) is within 10 of the best before (200)"
+        );
     }
 
     #[test]
@@ -372,5 +555,8 @@ mod tests {
         let mut c = adaptive();
         c.max_stage_fraction = 0.6;
         assert_eq!(c.validate().unwrap_err().0, "curriculum.max_stage_fraction");
+        let mut c = adaptive();
+        c.gap_tolerance = 1.5;
+        assert_eq!(c.validate().unwrap_err().0, "curriculum.gap_tolerance");
     }
 }

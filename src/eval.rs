@@ -8,6 +8,7 @@ use crate::ppo::{CheckpointMeta, Learner};
 use crate::run::RunDir;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// What `eval` reports.
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -98,12 +99,26 @@ pub fn evaluate_with(
     episodes: usize,
     seed: u64,
     threads: usize,
+    act: impl FnMut(&[f32]) -> Result<Vec<f32>>,
+) -> Result<EvalReport> {
+    let model = EnvModel::build(config, segments)?;
+    evaluate_model(model, config, episodes, seed, threads, act)
+}
+
+/// Like [`evaluate_with`] on an already built scene (a training run keeps
+/// its evaluation scenes instead of rebuilding them at every evaluation).
+pub fn evaluate_model(
+    model: Arc<EnvModel>,
+    config: &Config,
+    episodes: usize,
+    seed: u64,
+    threads: usize,
     mut act: impl FnMut(&[f32]) -> Result<Vec<f32>>,
 ) -> Result<EvalReport> {
     if episodes == 0 {
         return Err(Error::Usage("--episodes must be at least 1".into()));
     }
-    let model = EnvModel::build(config, segments)?;
+    let segments = model.segments;
     let n = episodes.min(16);
     let mut vec = VecEnv::new(model, n, threads, seed ^ 0xE7A1)?;
     vec.reset()?;

@@ -648,14 +648,15 @@ fn run(cli: Cli) -> Result<()> {
             )?;
             for m in &r.modes {
                 out!(
-                    "{} N={} {} env threads, {}: {:.0} steps/s (rounds {:?}); core time {:.1} us/step, limit of {} cores {:.0} steps/s ({:.0}%)",
+                    "{} N={} {} env threads, {}: {:.0} steps/s (rounds {:?}); work {:.1} us/step (process CPU {:.1}), limit of {} cores {:.0} steps/s ({:.0}%)",
                     r.task,
                     r.segments,
                     r.threads,
                     m.mode.name(),
                     m.steps_per_s,
                     m.rounds_steps_per_s.iter().map(|x| x.round() as i64).collect::<Vec<_>>(),
-                    m.core_us_per_step,
+                    m.work_us_per_step,
+                    m.cpu_us_per_step,
                     r.cores,
                     m.core_limit_steps_per_s,
                     100.0 * m.steps_per_s / m.core_limit_steps_per_s

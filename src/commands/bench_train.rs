@@ -70,9 +70,12 @@ pub struct ModeReport {
     pub steps_per_s: f64,
     /// Every round's figure, in the order run.
     pub rounds_steps_per_s: Vec<f64>,
-    /// Core time per step (all threads' work, waits excluded), us, median round.
-    pub core_us_per_step: f64,
-    /// What the cores could do at best: cores / core time, steps/s.
+    /// Work per step (physics, observation, inference, update as core
+    /// time; waits excluded), us, median round.
+    pub work_us_per_step: f64,
+    /// The process's CPU time per step (work plus spinning and overheads), us.
+    pub cpu_us_per_step: f64,
+    /// What the cores could do at best: cores / work, steps/s.
     pub core_limit_steps_per_s: f64,
     /// The per-thread split of the median round, as a markdown table.
     #[serde(skip)]
@@ -96,6 +99,14 @@ pub struct TrainBenchReport {
     pub modes: Vec<ModeReport>,
 }
 
+/// One measured run.
+#[derive(Debug, Clone)]
+struct Round {
+    steps_per_s: f64,
+    cpu_us_per_step: f64,
+    timing: TrainTiming,
+}
+
 fn median_index(v: &[f64]) -> usize {
     let mut idx: Vec<usize> = (0..v.len()).collect();
     idx.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
@@ -104,16 +115,21 @@ fn median_index(v: &[f64]) -> usize {
 
 /// Trains `steps` steps at constant N in a scratch folder; returns steps/s
 /// (envs built beforehand, so only training counts) and the timing.
-fn one_round(config: &Config, scratch: &std::path::Path) -> Result<(f64, TrainTiming)> {
+fn one_round(config: &Config, scratch: &std::path::Path) -> Result<Round> {
     let run = RunDir::create(scratch)?;
     let result = (|| {
         let mut t = Trainer::new(config, &run, false)?;
         let start = Instant::now();
+        let cpu = cpu_time::ProcessTime::now();
         while !t.finished() {
             t.run_update()?;
         }
         let wall = start.elapsed().as_secs_f64();
-        Ok((t.step() as f64 / wall, t.timing()))
+        Ok(Round {
+            steps_per_s: t.step() as f64 / wall,
+            cpu_us_per_step: 1e6 * cpu.elapsed().as_secs_f64() / t.step() as f64,
+            timing: t.timing(),
+        })
     })();
     let _ = std::fs::remove_dir_all(scratch);
     result
@@ -142,7 +158,7 @@ pub fn bench_train(
     base.validate()?;
     let scratch_root: PathBuf =
         std::env::temp_dir().join(format!("cc-bench-train-{}", std::process::id()));
-    let mut results: Vec<Vec<(f64, TrainTiming)>> = vec![Vec::new(); modes.len()];
+    let mut results: Vec<Vec<Round>> = vec![Vec::new(); modes.len()];
     let bar = super::progress_bar((rounds * modes.len()) as u64, "runs");
     for round in 0..rounds.max(1) {
         for (k, mode) in modes.iter().enumerate() {
@@ -160,17 +176,17 @@ pub fn bench_train(
         .iter()
         .zip(results)
         .map(|(&mode, rs)| {
-            let rates: Vec<f64> = rs.iter().map(|r| r.0).collect();
+            let rates: Vec<f64> = rs.iter().map(|r| r.steps_per_s).collect();
             let mid = median_index(&rates);
-            let timing = &rs[mid].1;
-            let core_us = timing.core_us_per_step();
+            let work_us = rs[mid].timing.work_us_per_step();
             ModeReport {
                 mode,
                 steps_per_s: rates[mid],
                 rounds_steps_per_s: rates,
-                core_us_per_step: core_us,
-                core_limit_steps_per_s: 1e6 * cores.min(threads + 1) as f64 / core_us,
-                table: timing.table(),
+                work_us_per_step: work_us,
+                cpu_us_per_step: rs[mid].cpu_us_per_step,
+                core_limit_steps_per_s: 1e6 * cores.min(threads + 1) as f64 / work_us,
+                table: rs[mid].timing.table(),
             }
         })
         .collect();

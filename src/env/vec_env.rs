@@ -138,6 +138,16 @@ impl VecEnv {
         &self.infos
     }
 
+    /// The envs' physics and observation time since the last call, summed
+    /// over envs (core time, whichever thread stepped them).
+    pub fn take_timing(&mut self) -> super::single::EnvTiming {
+        let mut t = super::single::EnvTiming::default();
+        for e in &mut self.envs {
+            t.add(e.take_timing());
+        }
+        t
+    }
+
     /// Diverged episodes so far, over all envs.
     pub fn divergences(&self) -> u64 {
         self.envs.iter().map(|e| e.divergences()).sum()

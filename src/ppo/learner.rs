@@ -55,6 +55,9 @@ pub struct UpdateStats {
     pub epochs: usize,
     /// Wall-clock time of the update (s).
     pub learner_time_s: f64,
+    /// CPU time of the thread that ran the update (s): its core work, which
+    /// the wall time overstates when other threads share the core.
+    pub learner_cpu_s: f64,
 }
 
 /// Running sums of per-minibatch diagnostics.
@@ -282,7 +285,13 @@ impl Learner {
         };
         let mb = (buffer.capacity() / self.config.num_minibatches).max(2);
         let (wp, wl) = (self.widest_product, self.widest_layer);
-        let mut stats = run_single(mb, wp, wl, || self.update_epochs(buffer, lr, mb))??;
+        let mut stats = run_single(mb, wp, wl, || {
+            let cpu = cpu_time::ThreadTime::now();
+            self.update_epochs(buffer, lr, mb).map(|mut s| {
+                s.learner_cpu_s = cpu.elapsed().as_secs_f64();
+                s
+            })
+        })??;
         stats.explained_variance = explained_variance(buffer.values(), buffer.returns());
         stats.learner_time_s = start.elapsed().as_secs_f64();
         Ok(stats)
@@ -338,6 +347,7 @@ impl Learner {
             grad_norm: sums.grad_norm / n,
             epochs,
             learner_time_s: 0.0,
+            learner_cpu_s: 0.0,
         })
     }
 

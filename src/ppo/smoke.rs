@@ -168,6 +168,7 @@ fn weights(l: &Learner) -> Result<Vec<Vec<u32>>, PpoError> {
 
 fn without_time(mut s: UpdateStats) -> UpdateStats {
     s.learner_time_s = 0.0;
+    s.learner_cpu_s = 0.0;
     s
 }
 

@@ -48,6 +48,25 @@ pub struct MetricsRow {
     pub learner_s: f64,
     /// Diverged episodes so far.
     pub divergences: u64,
+    /// Success (0..1) of the deterministic policy at the top N on the run's
+    /// fixed evaluation episodes (`train.eval_*`); NaN when this update did
+    /// not evaluate. The yardstick every arm of a comparison shares.
+    #[serde(default = "nan")]
+    pub eval_top_success: f64,
+    /// Mean return of the same evaluation; NaN when none ran.
+    #[serde(default = "nan")]
+    pub eval_top_return: f64,
+    /// Success on the same episodes at the current stage's N (equal to the
+    /// top-N figure at the top N); NaN when none ran.
+    #[serde(default = "nan")]
+    pub eval_current_success: f64,
+    /// Wall time of all evaluations so far, s; excluded from `wall_s`.
+    #[serde(default)]
+    pub eval_wall_s: f64,
+}
+
+fn nan() -> f64 {
+    f64::NAN
 }
 
 /// Appends rows to a CSV file, flushing each one so a kill loses nothing.
@@ -123,6 +142,10 @@ impl MetricsRow {
             rollout_s: 0.0,
             learner_s: 0.0,
             divergences: 0,
+            eval_top_success: 0.0,
+            eval_top_return: 0.0,
+            eval_current_success: 0.0,
+            eval_wall_s: 0.0,
         }
     }
 }

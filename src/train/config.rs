@@ -23,4 +23,52 @@ pub struct TrainConfig {
     pub keep_checkpoints: usize,
     /// Redraw `plots/training.png` every this many updates.
     pub plot_every_updates: u64,
+    /// Evaluate the deterministic policy at the top N (and at the current
+    /// N) on the run's fixed evaluation episodes every this many env steps,
+    /// and at the end; 0 = never. The yardstick shared by every arm of a
+    /// comparison; its wall time is excluded from `wall_s`.
+    #[serde(default)]
+    pub eval_every_steps: u64,
+    /// Episodes of each evaluation (count).
+    #[serde(default = "default_eval_episodes")]
+    pub eval_episodes: usize,
+    /// Seed of the evaluation episodes: the same in every arm and at every
+    /// evaluation, disjoint from the training episodes.
+    #[serde(default = "default_eval_seed")]
+    pub eval_seed: u64,
+    /// The top N to evaluate at (segments per actuator); null = the
+    /// curriculum's last stage, whether or not the curriculum is on.
+    #[serde(default)]
+    pub eval_segments: Option<usize>,
+}
+
+fn default_eval_episodes() -> usize {
+    50
+}
+
+fn default_eval_seed() -> u64 {
+    777_001
+}
+
+impl TrainConfig {
+    /// Checks the evaluation fields: `(field, value, allowed)` on failure.
+    pub fn validate_eval(&self) -> Result<(), (String, String, String)> {
+        if !(1..=100_000).contains(&self.eval_episodes) {
+            return Err((
+                "train.eval_episodes".into(),
+                self.eval_episodes.to_string(),
+                "1..=100000".into(),
+            ));
+        }
+        if let Some(n) = self.eval_segments {
+            if !(1..=crate::arm::MAX_SEGMENTS).contains(&n) {
+                return Err((
+                    "train.eval_segments".into(),
+                    n.to_string(),
+                    format!("1..={} or null", crate::arm::MAX_SEGMENTS),
+                ));
+            }
+        }
+        Ok(())
+    }
 }

@@ -56,6 +56,7 @@ pub struct TrainSummary {
 }
 
 const META_WALL: &str = "wall_s";
+const META_EVAL_WALL: &str = "eval_wall_s";
 const META_DIVERGENCES: &str = "divergences";
 const META_STAGE_START: &str = "stage_start_step";
 /// Set in a checkpoint written while a rollout was being collected
@@ -99,6 +100,12 @@ pub struct Trainer {
     discarded_steps: u64,
     timing: TrainTiming,
     resume_note: Option<String>,
+    /// The top-N scene of the yardstick evaluation, built at first use.
+    eval_top_model: Option<Arc<EnvModel>>,
+    /// Wall time of all evaluations, resumes included, s.
+    eval_wall_s: f64,
+    /// Wall time of this session's evaluations, s (excluded from `wall_s`).
+    eval_session_s: f64,
 }
 
 impl Trainer {
@@ -182,6 +189,11 @@ impl Trainer {
             discarded_steps: 0,
             timing: TrainTiming::default(),
             resume_note,
+            eval_top_model: None,
+            eval_wall_s: extra(META_EVAL_WALL)
+                .and_then(|w| w.parse().ok())
+                .unwrap_or(0.0),
+            eval_session_s: 0.0,
         };
         trainer.learner.observe_obs(trainer.vec.obs());
         trainer.build_workers()?;
@@ -372,12 +384,14 @@ impl Trainer {
             let stats = updated?;
             self.workers.iter_mut().for_each(|w| w.add_wall(wall));
             self.timing.main_update_s += update_s;
+            self.timing.main_update_cpu_s += stats.learner_cpu_s;
             self.timing.main_wait_s += (tc.elapsed().as_secs_f64() - update_s).max(0.0);
             self.in_flight = true;
             stats
         } else {
             let stats = self.learner.update(&self.buffer, progress)?;
             self.timing.main_update_s += stats.learner_time_s;
+            self.timing.main_update_cpu_s += stats.learner_cpu_s;
             stats
         };
         let inference_s: f64 = self.workers.iter().map(|w| w.timing().inference_s).sum();
@@ -447,8 +461,10 @@ impl Trainer {
         let stats = self.learner.update(&self.buffer, progress)?;
         self.learner_s += infer_s + stats.learner_time_s;
         self.timing.main_update_s += stats.learner_time_s;
+        self.timing.main_update_cpu_s += stats.learner_cpu_s;
         self.timing.main_inference_s += infer_s;
         self.timing.main_env_s += rollout_s - infer_s;
+        self.timing.sync_env.add(self.vec.take_timing());
         self.finish_row(&ppo, t0, rollout_s, tally, stats)
     }
 
@@ -462,8 +478,17 @@ impl Trainer {
         stats: crate::ppo::UpdateStats,
     ) -> Result<MetricsRow> {
         let batch = ppo.batch_size() as u64;
+        let before = self.step;
         self.step += batch;
         self.update += 1;
+        let every = self.config.train.eval_every_steps;
+        let (eval_top, eval_current) =
+            if every > 0 && (self.step / every > before / every || self.finished()) {
+                let (top, current) = self.evaluate_now()?;
+                (Some(top), Some(current))
+            } else {
+                (None, None)
+            };
         let row = MetricsRow {
             step: self.step,
             wall_s: self.wall_s(),
@@ -484,6 +509,10 @@ impl Trainer {
             rollout_s,
             learner_s: stats.learner_time_s,
             divergences: self.divergences_before + self.vec.divergences(),
+            eval_top_success: eval_top.as_ref().map_or(f64::NAN, |r| r.success_rate),
+            eval_top_return: eval_top.as_ref().map_or(f64::NAN, |r| r.mean_return),
+            eval_current_success: eval_current.map_or(f64::NAN, |s| s),
+            eval_wall_s: self.eval_wall_s,
         };
         self.timing.steps += batch;
         self.metrics.append(&row)?;
@@ -491,8 +520,63 @@ impl Trainer {
         Ok(row)
     }
 
+    /// Training wall time, resumes included, evaluations excluded, s.
     fn wall_s(&self) -> f64 {
-        self.wall_offset_s + self.session.elapsed().as_secs_f64()
+        self.wall_offset_s + self.session.elapsed().as_secs_f64() - self.eval_session_s
+    }
+
+    /// The top N the yardstick evaluates at.
+    pub fn eval_top_segments(&self) -> usize {
+        let stages = &self.config.curriculum.stages;
+        self.config
+            .train
+            .eval_segments
+            .or(stages.last().copied())
+            .unwrap_or(self.config.train.segments)
+    }
+
+    /// Evaluates the deterministic policy on the fixed evaluation episodes at
+    /// the top N and at the current N; returns the top-N report and the
+    /// current-N success. Does not touch the training state.
+    fn evaluate_now(&mut self) -> Result<(crate::eval::EvalReport, f64)> {
+        let start = Instant::now();
+        let top_n = self.eval_top_segments();
+        let model = match &self.eval_top_model {
+            Some(m) if m.segments == top_n => m.clone(),
+            _ => {
+                let m = EnvModel::build(&self.config, top_n)?;
+                self.eval_top_model = Some(m.clone());
+                m
+            }
+        };
+        let c = self.config.train.clone();
+        let learner = &mut self.learner;
+        let mut policy = |obs: &[f32]| -> Result<Vec<f32>> { Ok(learner.act(obs, true)?.actions) };
+        let top = crate::eval::evaluate_model(
+            model,
+            &self.config,
+            c.eval_episodes,
+            c.eval_seed,
+            c.env_threads,
+            &mut policy,
+        )?;
+        let current = if self.schedule.segments() == top_n {
+            top.success_rate
+        } else {
+            crate::eval::evaluate_model(
+                self.vec.env_model().clone(),
+                &self.config,
+                c.eval_episodes,
+                c.eval_seed,
+                c.env_threads,
+                &mut policy,
+            )?
+            .success_rate
+        };
+        let dt = start.elapsed().as_secs_f64();
+        self.eval_session_s += dt;
+        self.eval_wall_s += dt;
+        Ok((top, current))
     }
 
     /// Writes a checkpoint of the current state (atomically) and prunes old ones.
@@ -506,6 +590,8 @@ impl Trainer {
         };
         let wall = self.history.last().map_or(self.wall_s(), |r| r.wall_s);
         meta.extra.insert(META_WALL.into(), wall.to_string());
+        meta.extra
+            .insert(META_EVAL_WALL.into(), self.eval_wall_s.to_string());
         meta.extra.insert(
             META_DIVERGENCES.into(),
             (self.divergences_before + self.vec.divergences()).to_string(),
@@ -570,9 +656,10 @@ pub fn train(config: &Config, run: &RunDir, opts: &TrainOptions) -> Result<Train
             100.0 * row.success_rate
         ));
         let switch = t.schedule.observe(StageProgress {
-            step: row.step,
-            mean_return: row.mean_return,
-            success_rate: row.success_rate,
+            eval_top_success: row.eval_top_success,
+            eval_top_return: row.eval_top_return,
+            eval_current_success: row.eval_current_success,
+            ..StageProgress::training(row.step, row.mean_return, row.success_rate)
         });
         interrupted = opts.interrupt.load(Ordering::SeqCst);
         let last = t.finished();

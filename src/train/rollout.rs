@@ -27,6 +27,9 @@ pub struct WorkerTiming {
     pub inference_s: f64,
     /// Everything else the worker did (copying rows, bookkeeping).
     pub other_s: f64,
+    /// CPU time of the worker's thread while collecting: its core work,
+    /// which the wall-clock parts overstate when threads share a core.
+    pub cpu_s: f64,
     /// Wall time of the collections it took part in; the part not spent
     /// busy is waiting (for the slowest worker or for the learner).
     pub wall_s: f64,
@@ -127,6 +130,7 @@ impl RolloutWorker {
 
     fn collect(&mut self, chunk: EnvChunk<'_>) -> Result<()> {
         let start = Instant::now();
+        let cpu = cpu_time::ThreadTime::now();
         let (n, od, ad) = (self.envs, self.obs_dim, self.act_dim);
         if chunk.envs.len() != n {
             return Err(Error::Usage(format!(
@@ -186,6 +190,7 @@ impl RolloutWorker {
             env.add(e.take_timing());
         }
         let busy = start.elapsed().as_secs_f64();
+        self.timing.cpu_s += cpu.elapsed().as_secs_f64();
         self.timing.env.add(env);
         self.timing.inference_s += inference_s;
         self.timing.other_s += (busy - inference_s - env.physics_s - env.observe_s).max(0.0);

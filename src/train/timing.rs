@@ -2,6 +2,7 @@
 //! inference, update and waiting, so a user sees what sets the pace.
 
 use super::rollout::WorkerTiming;
+use crate::env::EnvTiming;
 use std::fmt::Write;
 
 /// Time spent by the main (learner) thread and by each rollout worker, s,
@@ -10,17 +11,22 @@ use std::fmt::Write;
 pub struct TrainTiming {
     /// Env steps trained in this session.
     pub steps: u64,
-    /// Main thread: PPO updates.
+    /// Main thread: PPO updates, wall clock.
     pub main_update_s: f64,
+    /// PPO updates, CPU time of the thread that ran them.
+    pub main_update_cpu_s: f64,
     /// Main thread: replaying worker rollouts through the normalizers and GAE.
     pub main_assemble_s: f64,
     /// Main thread: waiting for the workers' rollout.
     pub main_wait_s: f64,
     /// Main thread, synchronous path: policy inference between env steps.
     pub main_inference_s: f64,
-    /// Main thread, synchronous path: stepping the envs (its share and the
-    /// wait for the env threads, joined at every step).
+    /// Main thread, synchronous path: stepping the envs (the env threads'
+    /// work and their join at every step).
     pub main_env_s: f64,
+    /// Synchronous path: the envs' own physics and observation time,
+    /// summed over the env threads.
+    pub sync_env: EnvTiming,
     /// Each rollout worker (empty on the synchronous path).
     pub workers: Vec<WorkerTiming>,
 }
@@ -35,52 +41,63 @@ impl TrainTiming {
         }
     }
 
-    /// Core time per env step, us: the work of every thread, waits excluded.
-    pub fn core_us_per_step(&self) -> f64 {
-        let main = self.main_update_s + self.main_assemble_s + self.main_inference_s;
-        let workers: f64 = self.workers.iter().map(|w| w.busy_s()).sum();
-        let env = if self.workers.is_empty() {
-            self.main_env_s
+    /// The work per env step, us, waits excluded: physics, observation,
+    /// inference and update, as core (CPU) time where it is measured so.
+    /// Cores / this is the fastest the cores could train.
+    pub fn work_us_per_step(&self) -> f64 {
+        let work = if self.workers.is_empty() {
+            self.sync_env.physics_s
+                + self.sync_env.observe_s
+                + self.main_inference_s
+                + self.main_update_cpu_s
         } else {
-            0.0
+            self.workers.iter().map(|w| w.cpu_s).sum::<f64>()
+                + self.main_update_cpu_s
+                + self.main_assemble_s
         };
-        self.per_step_us(main + workers + env)
+        self.per_step_us(work)
     }
 
-    /// A table, one row per thread, in us per trained env step.
+    /// A table, one row per thread, in us per trained env step (wall clock
+    /// on that thread; `cpu` is its core time).
     pub fn table(&self) -> String {
         let us = |s: f64| self.per_step_us(s);
         let mut t = String::new();
         let _ = writeln!(
             t,
-            "| thread | physics | observation | inference | update | other | waiting |"
+            "| thread | physics | observation | inference | update | other | waiting | cpu |"
         );
-        let _ = writeln!(t, "|---|---|---|---|---|---|---|");
+        let _ = writeln!(t, "|---|---|---|---|---|---|---|---|");
         if self.workers.is_empty() {
             let _ = writeln!(
                 t,
-                "| main (sync) | {:.1} (env threads, joined per step) | | {:.1} | {:.1} | | |",
-                us(self.main_env_s),
+                "| main + env threads (sync) | {:.1} | {:.1} | {:.1} | {:.1} | | {:.1} (joins) | {:.1} (update) |",
+                us(self.sync_env.physics_s),
+                us(self.sync_env.observe_s),
                 us(self.main_inference_s),
                 us(self.main_update_s),
+                us((self.main_env_s - self.sync_env.physics_s - self.sync_env.observe_s).max(0.0)),
+                us(self.main_update_cpu_s),
             );
         } else {
             let _ = writeln!(
                 t,
-                "| main (learner) | | | | {:.1} | {:.1} | {:.1} |",
+                "| main (learner) | | | | {:.1} | {:.1} | {:.1} | {:.1} (update) |",
                 us(self.main_update_s),
                 us(self.main_assemble_s),
                 us(self.main_wait_s),
+                us(self.main_update_cpu_s),
             );
             for (k, w) in self.workers.iter().enumerate() {
                 let _ = writeln!(
                     t,
-                    "| worker {k} | {:.1} | {:.1} | {:.1} | | {:.1} | {:.1} |",
+                    "| worker {k} | {:.1} | {:.1} | {:.1} | | {:.1} | {:.1} | {:.1} |",
                     us(w.env.physics_s),
                     us(w.env.observe_s),
                     us(w.inference_s),
                     us(w.other_s),
                     us((w.wall_s - w.busy_s()).max(0.0)),
+                    us(w.cpu_s),
                 );
             }
         }

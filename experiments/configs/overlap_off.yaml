@@ -1,0 +1,3 @@
+# Rollout workers, no overlap (the default).
+ppo:
+  overlap: false
