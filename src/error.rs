@@ -24,6 +24,9 @@ pub enum Error {
     /// Writing or reading a recording failed.
     #[error(transparent)]
     Record(#[from] crate::record::RecordError),
+    /// The run folder is in use by another process (or its lock is bad).
+    #[error(transparent)]
+    Lock(#[from] crate::run::LockError),
     /// A file or folder could not be read or written.
     #[error("cannot {action} {}: {source}", path.display())]
     Io {
@@ -46,7 +49,11 @@ impl Error {
     /// Process exit code: 2 for bad input, 130 for an interrupt, 1 otherwise.
     pub fn exit_code(&self) -> i32 {
         match self {
-            Error::Arm(_) | Error::Config(_) | Error::Usage(_) | Error::Io { .. } => 2,
+            Error::Arm(_)
+            | Error::Config(_)
+            | Error::Lock(_)
+            | Error::Usage(_)
+            | Error::Io { .. } => 2,
             Error::Interrupted(_) => 130,
             Error::Mujoco(_) | Error::Ppo(_) | Error::Record(_) => 1,
         }

@@ -211,3 +211,38 @@ fn a_closed_stdout_ends_the_command_quietly_not_with_a_panic() {
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert_eq!(out.status.code(), Some(141), "{stderr}");
 }
+
+#[test]
+fn train_resume_on_a_folder_another_live_process_holds_exits_2_naming_it() {
+    use complexity_curriculum::config::Config;
+    use complexity_curriculum::run::{LockOwner, LOCK_FILE};
+    use complexity_curriculum::task::TaskKind;
+    let dir = tempfile::tempdir().unwrap();
+    let config = Config::default_for(TaskKind::PlanarReach);
+    std::fs::write(dir.path().join("config.yaml"), config.to_yaml()).unwrap();
+    let mut other = Command::new("sleep").arg("30").spawn().unwrap();
+    let owner = LockOwner {
+        pid: other.id(),
+        slurm_job_id: Some("4242".into()),
+        ..LockOwner::current()
+    };
+    std::fs::write(dir.path().join(LOCK_FILE), owner.to_yaml()).unwrap();
+    let out = bin()
+        .args(["train", "--resume"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    other.kill().unwrap();
+    other.wait().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains(&format!("process {}", other.id())) && stderr.contains("SLURM job 4242"),
+        "{stderr}"
+    );
+    assert!(
+        dir.path().join(LOCK_FILE).exists(),
+        "the owner's lock stays"
+    );
+    assert!(!dir.path().join("metrics.csv").exists(), "nothing written");
+}

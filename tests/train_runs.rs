@@ -4,7 +4,7 @@
 use complexity_curriculum::config::{Auto, Config};
 use complexity_curriculum::curriculum::SwitchRule;
 use complexity_curriculum::eval::{evaluate, evaluate_with};
-use complexity_curriculum::run::{read_metrics, RunDir};
+use complexity_curriculum::run::{read_metrics, RunDir, LOCK_FILE};
 use complexity_curriculum::task::TaskKind;
 use complexity_curriculum::train::{train, TrainOptions, Trainer};
 use rand::{Rng, SeedableRng};
@@ -238,4 +238,28 @@ fn a_short_reaching_run_beats_random_actions() {
     assert!(trained.deterministic && !sampled.deterministic);
     assert_ne!(sampled.mean_return, trained.mean_return);
     assert!(sampled.mean_return > random.mean_return + 1000.0);
+}
+
+#[test]
+fn a_run_folder_is_locked_while_training_and_released_after() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = RunDir::create(&dir.path().join("run")).unwrap();
+    let mut config = tiny_config();
+    config.train.total_steps = 128;
+    let lock = run.root().join(LOCK_FILE);
+    let t = Trainer::new(&config, &run, false).unwrap();
+    let text = std::fs::read_to_string(&lock).unwrap();
+    assert!(
+        text.contains(&format!("pid: {}", std::process::id())),
+        "{text}"
+    );
+    // A second trainer on the same folder (as `train --resume` would) is refused.
+    let err = Trainer::new(&config, &run, true).err().unwrap();
+    assert_eq!(err.exit_code(), 2);
+    assert!(err.to_string().contains("in use by process"), "{err}");
+    drop(t);
+    assert!(!lock.exists(), "dropping the trainer releases the lock");
+    let summary = train(&config, &run, &opts(false)).unwrap();
+    assert_eq!(summary.steps, 128);
+    assert!(!lock.exists(), "a finished run leaves no lock");
 }

@@ -8,11 +8,14 @@
 //!   metrics.csv                 one row per update
 //!   checkpoints/update-<u>.safetensors
 //!   plots/training.png
+//!   lock                        while a process trains here (see lock.rs)
 //! ```
 
+mod lock;
 mod metrics;
 mod plot;
 
+pub use lock::{LockError, LockOwner, RunLock, LOCK_FILE};
 pub use metrics::{read_metrics, truncate_metrics, MetricsRow, MetricsWriter};
 pub(crate) use plot::write_png;
 pub use plot::{draw_training, PLOT_SIZE_PX};

@@ -13,7 +13,7 @@ use crate::env::{EnvModel, VecEnv};
 use crate::error::{Error, Result};
 use crate::fsutil;
 use crate::ppo::{CheckpointMeta, Learner, RolloutBuffer};
-use crate::run::{draw_training, truncate_metrics, MetricsRow, MetricsWriter, RunDir};
+use crate::run::{draw_training, truncate_metrics, MetricsRow, MetricsWriter, RunDir, RunLock};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -80,13 +80,24 @@ pub struct Trainer {
     session: Instant,
     learner_s: f64,
     divergences_before: u64,
+    /// Held while the trainer lives: no other process trains into `run`.
+    _lock: RunLock,
 }
 
 impl Trainer {
     /// Starts a fresh run (writing `config.yaml` and the first stage's
     /// scene) or resumes the one in `run` from its newest checkpoint.
+    /// Locks the run folder first (see [`RunLock`]); the lock is released
+    /// when the trainer is dropped.
     pub fn new(config: &Config, run: &RunDir, resume: bool) -> Result<Trainer> {
         config.validate()?;
+        let lock = RunLock::acquire(run.root())?;
+        if let Some(stale) = lock.taken_over() {
+            eprintln!(
+                "took over the stale lock {} of {stale}: that process has ended",
+                lock.path().display()
+            );
+        }
         let ppo = &config.ppo;
         let obs_dim = config.task.layout().dim();
         let act_dim = config.arm.actuators;
@@ -150,6 +161,7 @@ impl Trainer {
             prev_dones: vec![true; n],
             session: Instant::now(),
             learner_s: 0.0,
+            _lock: lock,
         };
         trainer.learner.observe_obs(trainer.vec.obs());
         Ok(trainer)
