@@ -246,3 +246,47 @@ fn train_resume_on_a_folder_another_live_process_holds_exits_2_naming_it() {
     );
     assert!(!dir.path().join("metrics.csv").exists(), "nothing written");
 }
+
+/// A config for runs of a few seconds: 4 envs x 32 steps per update.
+const TINY_CONFIG: &str = "ppo:\n  num_envs: 4\n  num_steps: 32\n  num_minibatches: 2\n  update_epochs: 1\n  actor_hidden: [8]\n  critic_hidden: [8]\ntrain:\n  env_threads: 1\n  checkpoint_every_updates: 1\n  keep_checkpoints: 5\n";
+
+#[test]
+fn train_resume_skips_a_damaged_newest_checkpoint_saying_which_and_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("tiny.yaml");
+    std::fs::write(&cfg, TINY_CONFIG).unwrap();
+    let run = dir.path().join("run");
+    let out = bin()
+        .args(["train", "--task", "planar_reach", "--segments", "1"])
+        .args(["--steps", "256", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&run)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let newest = run.join("checkpoints/update-000002.safetensors");
+    let bytes = std::fs::read(&newest).unwrap();
+    std::fs::write(&newest, &bytes[..100]).unwrap();
+    let out = bin()
+        .args(["train", "--steps", "384", "--resume"])
+        .arg(&run)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("skipping an unreadable checkpoint")
+            && stderr.contains("update-000002.safetensors")
+            && stderr.contains("resuming from")
+            && stderr.contains("update-000001.safetensors"),
+        "{stderr}"
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("384 steps"), "{stdout}");
+    assert!(!run.join("lock").exists());
+}

@@ -263,3 +263,32 @@ fn a_run_folder_is_locked_while_training_and_released_after() {
     assert_eq!(summary.steps, 128);
     assert!(!lock.exists(), "a finished run leaves no lock");
 }
+
+#[test]
+fn resume_with_a_damaged_newest_checkpoint_continues_from_the_one_before() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = RunDir::create(&dir.path().join("run")).unwrap();
+    let mut config = tiny_config();
+    config.train.total_steps = 128 * 3;
+    train(&config, &run, &opts(false)).unwrap();
+    let newest = run.checkpoint_path(3);
+    let bytes = std::fs::read(&newest).unwrap();
+    std::fs::write(&newest, &bytes[..bytes.len() / 2]).unwrap();
+    let t = Trainer::new(&config, &run, true).unwrap();
+    assert_eq!(t.resumed_from(), Some(run.checkpoint_path(2).as_path()));
+    assert_eq!(t.step(), 2 * 128);
+    assert_eq!(t.updates(), 2);
+    assert_eq!(t.history().len(), 2, "metrics past update 2 are dropped");
+    drop(t);
+    let summary = train(&config, &run, &opts(true)).unwrap();
+    assert_eq!(summary.steps, 3 * 128);
+    let steps: Vec<u64> = read_metrics(&run.metrics_path())
+        .unwrap()
+        .iter()
+        .map(|r| r.step)
+        .collect();
+    assert_eq!(steps, vec![128, 256, 384], "update 3 redone once");
+    // The damaged file was replaced by the redone update's checkpoint.
+    let t = Trainer::new(&config, &run, true).unwrap();
+    assert_eq!(t.resumed_from(), Some(newest.as_path()));
+}

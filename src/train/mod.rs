@@ -12,7 +12,7 @@ use crate::curriculum::{Schedule, StageProgress};
 use crate::env::{EnvModel, VecEnv};
 use crate::error::{Error, Result};
 use crate::fsutil;
-use crate::ppo::{CheckpointMeta, Learner, RolloutBuffer};
+use crate::ppo::{CheckpointMeta, Learner, PpoError, RolloutBuffer};
 use crate::run::{draw_training, truncate_metrics, MetricsRow, MetricsWriter, RunDir, RunLock};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -80,6 +80,7 @@ pub struct Trainer {
     session: Instant,
     learner_s: f64,
     divergences_before: u64,
+    resumed_from: Option<PathBuf>,
     /// Held while the trainer lives: no other process trains into `run`.
     _lock: RunLock,
 }
@@ -101,21 +102,12 @@ impl Trainer {
         let ppo = &config.ppo;
         let obs_dim = config.task.layout().dim();
         let act_dim = config.arm.actuators;
-        let (learner, meta) = match (resume, run.latest_checkpoint()?) {
-            (true, Some(path)) => {
-                let (l, m) = Learner::load(&path, ppo, obs_dim, act_dim)?;
-                (l, Some(m))
-            }
-            (true, None) => {
-                return Err(Error::Usage(format!(
-                    "--resume {}: no checkpoint to resume from",
-                    run.root().display()
-                )))
-            }
-            (false, _) => (
-                Learner::new(obs_dim, act_dim, ppo, config.train.seed)?,
-                None,
-            ),
+        let (learner, meta, resumed_from) = if resume {
+            let (l, m, path) = load_newest_readable(run, ppo, obs_dim, act_dim)?;
+            (l, Some(m), Some(path))
+        } else {
+            let l = Learner::new(obs_dim, act_dim, ppo, config.train.seed)?;
+            (l, None, None)
         };
         let extra = |k: &str| meta.as_ref().and_then(|m| m.extra.get(k)).cloned();
         let (step, update) = meta.as_ref().map_or((0, 0), |m| (m.step, m.update));
@@ -161,6 +153,7 @@ impl Trainer {
             prev_dones: vec![true; n],
             session: Instant::now(),
             learner_s: 0.0,
+            resumed_from,
             _lock: lock,
         };
         trainer.learner.observe_obs(trainer.vec.obs());
@@ -184,6 +177,10 @@ impl Trainer {
         Ok(vec)
     }
 
+    /// The checkpoint a resumed run continued from.
+    pub fn resumed_from(&self) -> Option<&Path> {
+        self.resumed_from.as_deref()
+    }
     /// The learner (policy, normalizer, optimizer).
     pub fn learner(&self) -> &Learner {
         &self.learner
@@ -351,6 +348,46 @@ impl Trainer {
             &self.run.plots_dir().join("training.png"),
         )
     }
+}
+
+/// The run's newest checkpoint that loads, with its path. A damaged newer
+/// one (a disk filled up, a copy cut short) is skipped, saying so on
+/// stderr, rather than ending the run: the older one is a sound state.
+fn load_newest_readable(
+    run: &RunDir,
+    ppo: &crate::ppo::PpoConfig,
+    obs_dim: usize,
+    act_dim: usize,
+) -> Result<(Learner, CheckpointMeta, PathBuf)> {
+    let mut skipped = 0;
+    for path in run.checkpoints()?.into_iter().rev() {
+        match Learner::load(&path, ppo, obs_dim, act_dim) {
+            Ok((learner, meta)) => {
+                if skipped > 0 {
+                    eprintln!("resuming from {} instead", path.display());
+                }
+                return Ok((learner, meta, path));
+            }
+            // Unreadable or malformed: try the one before. A checkpoint of
+            // another network shape is not damage; it stops the resume.
+            Err(e @ (PpoError::Io { .. } | PpoError::Checkpoint { .. })) => {
+                eprintln!("skipping an unreadable checkpoint: {e}");
+                skipped += 1;
+            }
+            Err(e) => return Err(e.into()),
+        }
+    }
+    Err(Error::Usage(if skipped > 0 {
+        format!(
+            "--resume {}: none of its {skipped} checkpoint(s) is readable",
+            run.root().display()
+        )
+    } else {
+        format!(
+            "--resume {}: no checkpoint to resume from",
+            run.root().display()
+        )
+    }))
 }
 
 fn plot_title(config: &Config, run: &RunDir) -> String {
