@@ -6,6 +6,10 @@ use crate::mujoco::MjError;
 use std::path::PathBuf;
 use thiserror::Error;
 
+/// `Error::Io` actions that write results: their failure is the work's
+/// (a full disk), not the user's input.
+const WRITE_ACTIONS: [&str; 3] = ["write", "remove", "open"];
+
 /// Anything a command can fail with.
 #[derive(Debug, Error)]
 pub enum Error {
@@ -37,6 +41,10 @@ pub enum Error {
         /// The OS error.
         source: std::io::Error,
     },
+    /// A file the user handed in (a recording, a checkpoint) is unreadable
+    /// or not of its kind; the inner error names the file.
+    #[error(transparent)]
+    Input(Box<Error>),
     /// A command-line argument or input file is unusable.
     #[error("{0}")]
     Usage(String),
@@ -46,16 +54,33 @@ pub enum Error {
 }
 
 impl Error {
-    /// Process exit code: 2 for bad input, 130 for an interrupt, 1 otherwise.
+    /// Process exit code, one rule: 2 when what the user gave is wrong (an
+    /// argument, a config, an input file that is missing, unreadable or of
+    /// the wrong format, an output folder that cannot be made, a run folder
+    /// in use); 1 when the work itself failed (MuJoCo, candle, writing
+    /// results); 130 for an interrupt.
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Arm(_)
             | Error::Config(_)
             | Error::Lock(_)
-            | Error::Usage(_)
-            | Error::Io { .. } => 2,
+            | Error::Input(_)
+            | Error::Usage(_) => 2,
+            Error::Io { action, .. } if WRITE_ACTIONS.contains(action) => 1,
+            Error::Io { .. } => 2,
+            // An episode the recording does not have (`render --episode`).
+            Error::Record(crate::record::RecordError::InvalidRender(_)) => 2,
             Error::Interrupted(_) => 130,
             Error::Mujoco(_) | Error::Ppo(_) | Error::Record(_) => 1,
+        }
+    }
+
+    /// Marks `e`, raised while reading a file the user handed in, as bad
+    /// input (exit 2) rather than an internal failure.
+    pub fn input(e: impl Into<Error>) -> Error {
+        match e.into() {
+            e @ Error::Input(_) => e,
+            e => Error::Input(Box::new(e)),
         }
     }
 

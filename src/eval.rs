@@ -54,7 +54,8 @@ pub fn load_policy(run: &Path, checkpoint: Option<&Path>) -> Result<LoadedPolicy
             .ok_or_else(|| Error::Usage(format!("{} has no checkpoint yet", run.display())))?,
     };
     let dim = config.task.layout().dim();
-    let (learner, meta) = Learner::load(&path, &config.ppo, dim, config.arm.actuators)?;
+    let (learner, meta) =
+        Learner::load(&path, &config.ppo, dim, config.arm.actuators).map_err(Error::input)?;
     Ok(LoadedPolicy {
         config,
         learner,

@@ -521,7 +521,7 @@ fn run(cli: Cli) -> Result<()> {
                 }
                 (None, None) => return Err(Error::Usage("--in or --run is required".into())),
             };
-            let rec = read_recording(&input)?;
+            let rec = read_recording(&input).map_err(Error::input)?;
             let r = render_recording(
                 &rec,
                 &out,

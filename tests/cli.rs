@@ -179,6 +179,18 @@ fn export_random_then_render_and_a_truncated_recording_is_an_error() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(frames.join("ep000_filmstrip.png").metadata().unwrap().len() > 10_000);
+    assert_usage_error(
+        &[
+            "render",
+            "--in",
+            mcap.to_str().unwrap(),
+            "--out",
+            frames.to_str().unwrap(),
+            "--episode",
+            "9",
+        ],
+        &["episode", "2 episodes"],
+    );
 
     let bytes = std::fs::read(&mcap).unwrap();
     let cut = dir.path().join("cut.mcap");
@@ -191,7 +203,8 @@ fn export_random_then_render_and_a_truncated_recording_is_an_error() {
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && !err.contains("panicked"), "{err}");
+    assert_eq!(out.status.code(), Some(2), "a damaged input file: {err}");
+    assert!(!err.contains("panicked"), "{err}");
     assert!(err.contains("cut.mcap"), "{err}");
 }
 
@@ -289,4 +302,47 @@ fn train_resume_skips_a_damaged_newest_checkpoint_saying_which_and_why() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.contains("384 steps"), "{stdout}");
     assert!(!run.join("lock").exists());
+}
+
+#[test]
+fn an_input_file_of_the_wrong_kind_is_bad_input_exit_2_naming_it() {
+    use complexity_curriculum::config::Config;
+    use complexity_curriculum::task::TaskKind;
+    let dir = tempfile::tempdir().unwrap();
+    let yaml = dir.path().join("settings.yaml");
+    std::fs::write(&yaml, Config::default_for(TaskKind::PlanarReach).to_yaml()).unwrap();
+    let frames = dir.path().join("frames");
+    let frames = frames.to_str().unwrap();
+    let yaml_s = yaml.to_str().unwrap();
+    // A YAML file given as a recording.
+    assert_usage_error(
+        &["render", "--in", yaml_s, "--out", frames],
+        &["settings.yaml"],
+    );
+    assert!(!std::path::Path::new(frames).exists(), "nothing written");
+    // A YAML file given as a checkpoint of a run folder.
+    let run = dir.path().join("run");
+    std::fs::create_dir(&run).unwrap();
+    std::fs::copy(&yaml, run.join("config.yaml")).unwrap();
+    assert_usage_error(
+        &[
+            "eval",
+            "--run",
+            run.to_str().unwrap(),
+            "--checkpoint",
+            yaml_s,
+        ],
+        &["settings.yaml"],
+    );
+    // A checkpoint file that does not exist.
+    assert_usage_error(
+        &[
+            "eval",
+            "--run",
+            run.to_str().unwrap(),
+            "--checkpoint",
+            "/proc/no/such.safetensors",
+        ],
+        &["/proc/no/such.safetensors"],
+    );
 }

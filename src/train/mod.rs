@@ -374,7 +374,7 @@ fn load_newest_readable(
                 eprintln!("skipping an unreadable checkpoint: {e}");
                 skipped += 1;
             }
-            Err(e) => return Err(e.into()),
+            Err(e) => return Err(Error::input(e)),
         }
     }
     Err(Error::Usage(if skipped > 0 {
