@@ -2,9 +2,9 @@
 //! `mj_step` calls it wraps (the same ramped controls and resets), per
 //! task and N, one thread: `cargo bench --bench env_step`.
 
-use complexity_curriculum::commands::bench_env::RawPhysics;
 use complexity_curriculum::config::Config;
 use complexity_curriculum::env::EnvModel;
+use complexity_curriculum::env::RawPhysics;
 use complexity_curriculum::task::TaskKind;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use std::time::Duration;

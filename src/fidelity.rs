@@ -45,7 +45,7 @@
 //! step options, and are not used.
 
 use crate::arm::{Jacobian, Solver};
-use crate::config::{Auto, Config, ResolvedPhysics};
+use crate::config::{Auto, Config};
 use crate::env::{Env, EnvModel};
 use crate::error::Result;
 use crate::mujoco::Integrator;
@@ -391,58 +391,6 @@ pub fn measure_default(config: &Config, segments: usize, seeds: usize) -> Result
 mod sweep;
 pub use sweep::{check_divergence, fastest_faithful, sweep, DivergenceReport, SweepRow};
 
-/// The measured default physics per task and N (`fidelity --sweep`, the
-/// fastest faithful setting that also survived 1000 random episodes), for
-/// the default spring-midpoint correction 0.3.
-///
-/// Table entries are N = 1, 2, 5, 10, 15, 20 (23 is the largest N MuJoCo
-/// 2.2 parses). Between entries the entry of the next larger N is used: the
-/// arm's errors barely depend on N (its slow modes, which carry the error,
-/// converge in N), and the larger N is the stiffer scene, so its step is safe
-/// for the smaller one.
-pub fn default_physics(task: TaskKind, segments: usize) -> ResolvedPhysics {
-    let table: &[(usize, f64)] = match task {
-        TaskKind::PlanarReach => &REACH_TABLE,
-        TaskKind::BlockPush => &PUSH_TABLE,
-    };
-    let dt = table
-        .iter()
-        .find(|(n, _)| *n >= segments)
-        .or(table.last())
-        .map_or(0.001, |(_, dt)| *dt);
-    ResolvedPhysics {
-        physics_dt_s: dt,
-        integrator: Integrator::Euler,
-    }
-}
-
-/// Reaching: (N, step in s), Euler everywhere. Worst-seed backbone error
-/// at 5 ms (RMS / max, mm): N=2 0.065 / 0.311, N=5 0.066 / 0.313, N=10
-/// 0.066 / 0.313, N=15 0.066 / 0.313, N=20 0.066 / 0.313; 10 ms fails
-/// (0.60 mm max) at every N.
-const REACH_TABLE: [(usize, f64); 6] = [
-    (1, 0.005),
-    (2, 0.005),
-    (5, 0.005),
-    (10, 0.005),
-    (15, 0.005),
-    (20, 0.005),
-];
-/// Pushing: (N, step in s), Euler everywhere: 10/3 ms (three steps per
-/// action). 5 ms passes on seeds 0-2 (backbone max 0.463 mm) but not on
-/// seeds 20-22 (0.519 mm at N=10): too close to the 0.5 mm tolerance to be
-/// a default. Worst-seed errors at 10/3 ms (backbone RMS / max, block RMS /
-/// max, mm): N=2 0.071 / 0.311, 0.160 / 0.368; N=5 0.072 / 0.314, 0.227 /
-/// 0.472; N=10 0.072 / 0.314, 0.177 / 0.336; N=15 0.072 / 0.315, 0.257 /
-/// 0.867; N=20 0.072 / 0.315, 0.370 / 1.066 (seeds 20-22 at N=10: backbone
-/// max 0.348).
-const PUSH_TABLE: [(usize, f64); 6] = [
-    (1, PUSH_DT_S),
-    (2, PUSH_DT_S),
-    (5, PUSH_DT_S),
-    (10, PUSH_DT_S),
-    (15, PUSH_DT_S),
-    (20, PUSH_DT_S),
-];
-/// Three physics steps per 10 ms action.
-const PUSH_DT_S: f64 = 0.01 / 3.0;
+/// The measured table behind `physics_dt_s: auto` lives below the config
+/// (which resolves it); the measuring tool above re-exports it.
+pub use crate::physics_table::default_physics;

@@ -1,5 +1,22 @@
 //! complexity-curriculum: PPO for soft robotic arms with a curriculum over
 //! simulation fidelity (segments per actuator), on MuJoCo 2.2.
+//!
+//! Layers, each using only those below it (`error` gathers the error types
+//! of all of them):
+//!
+//! ```text
+//! commands          one function per CLI command (main.rs parses and prints)
+//! train, eval       the training loop; evaluating a policy
+//! fidelity          measuring physics steps (fills physics_table by hand)
+//! env               environments on a compiled scene; env speed (bench)
+//! scene             the MJCF text of a task at N under a config
+//! config            run configuration (config/train.rs: the train section)
+//! run, record       run folders (with their lock); MCAP recordings
+//! ppo, curriculum   the learner; the fidelity schedule
+//! physics_table     the measured step per task and N (`auto`)
+//! task, arm         tasks and their scenes; the discretized soft arm
+//! mujoco, fsutil    the FFI wrapper (the only unsafe code); atomic writes
+//! ```
 #![deny(unsafe_code)]
 
 pub mod arm;
@@ -13,9 +30,11 @@ pub mod fidelity;
 pub mod fsutil;
 #[allow(unsafe_code)]
 pub mod mujoco;
+pub mod physics_table;
 pub mod ppo;
 pub mod record;
 pub mod run;
+pub mod scene;
 pub mod task;
 pub mod train;
 

@@ -1,27 +1,22 @@
 //! Command-line entry point: parses arguments, calls the library, prints,
 //! and maps errors to exit codes (2 bad input, 130 interrupted, 1 other).
 
-use clap::{Parser, Subcommand};
-use complexity_curriculum::arm::MAX_SEGMENTS;
-use complexity_curriculum::commands::bench_env::bench_env;
-use complexity_curriculum::commands::compare::compare;
-use complexity_curriculum::commands::export::{export, random_actor, Actor};
+use clap::Parser;
+use complexity_curriculum::commands::bench_env::{self, bench_env};
+use complexity_curriculum::commands::cli::{Cli, Command};
+use complexity_curriculum::commands::compare::run_compare;
+use complexity_curriculum::commands::eval::{run_eval, EvalArgs};
+use complexity_curriculum::commands::export::{run_export, ExportSource};
 use complexity_curriculum::commands::fidelity::{run_fidelity, FidelityMode};
 use complexity_curriculum::commands::mjcf::{write_mjcf, COMMITTED_SEGMENTS};
 use complexity_curriculum::commands::reachable::reachable;
-use complexity_curriculum::commands::timestamp::utc_timestamp;
-use complexity_curriculum::config::Config;
-use complexity_curriculum::eval::{evaluate, load_policy};
-use complexity_curriculum::mujoco::Integrator;
-use complexity_curriculum::record::{read_recording, render_recording, RenderOptions};
-use complexity_curriculum::run::RunDir;
+use complexity_curriculum::commands::render::{run_render, RenderSource};
+use complexity_curriculum::commands::train::{run_train, TrainArgs};
+use complexity_curriculum::commands::{json_line, load_config};
 use complexity_curriculum::task::TaskKind;
-use complexity_curriculum::train::{redraw_plots, train, TrainOptions};
+use complexity_curriculum::train::redraw_plots;
 use complexity_curriculum::{Error, Result};
 use std::io::Write;
-use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 
 /// `println!` that ends the program quietly when the reader has gone
 /// (`eval ... | head -1`): `println!` panics on a broken pipe.
@@ -46,252 +41,6 @@ fn print_line(args: std::fmt::Arguments) {
     }
 }
 
-#[derive(Parser)]
-#[command(
-    name = "complexity-curriculum",
-    version,
-    about = "PPO for soft robotic arms with a curriculum over simulation fidelity"
-)]
-struct Cli {
-    #[command(subcommand)]
-    command: Command,
-}
-
-fn segments_arg() -> clap::builder::RangedU64ValueParser<usize> {
-    clap::builder::RangedU64ValueParser::<usize>::new().range(1..=MAX_SEGMENTS as u64)
-}
-
-#[derive(Subcommand)]
-enum Command {
-    /// Write the MJCF scene of a task at N segments per actuator.
-    Mjcf {
-        /// Task (both when omitted).
-        #[arg(long, value_enum)]
-        task: Option<TaskKind>,
-        /// Segments per actuator (the committed set 1,2,4,5,8,10,15,20 when omitted).
-        #[arg(long, value_parser = segments_arg())]
-        segments: Option<usize>,
-        /// Output folder.
-        #[arg(long)]
-        out: PathBuf,
-        /// Config file whose arm and physics to use (task defaults otherwise).
-        #[arg(long)]
-        config: Option<PathBuf>,
-    },
-    /// Train PPO (task defaults need no other argument).
-    Train {
-        /// Task.
-        #[arg(long, value_enum, required_unless_present = "resume")]
-        task: Option<TaskKind>,
-        /// Train at this constant N (segments per actuator) instead of the curriculum.
-        #[arg(long, value_parser = segments_arg())]
-        segments: Option<usize>,
-        /// Environment steps to train for (overrides train.total_steps).
-        #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
-        steps: Option<u64>,
-        /// Seed (overrides train.seed).
-        #[arg(long)]
-        seed: Option<u64>,
-        /// Config file merged over the task's defaults.
-        #[arg(long)]
-        config: Option<PathBuf>,
-        /// Run folder (default runs/<task>-<UTC timestamp>).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Env worker threads (overrides train.env_threads).
-        #[arg(long, value_parser = clap::value_parser!(u64).range(1..=256))]
-        threads: Option<u64>,
-        /// Continue the run in this folder from its last checkpoint.
-        #[arg(long, conflicts_with_all = ["task", "config", "out", "segments", "seed"])]
-        resume: Option<PathBuf>,
-    },
-    /// Evaluate a run's deterministic policy on fresh episodes at any N.
-    Eval {
-        /// Run folder.
-        #[arg(long)]
-        run: PathBuf,
-        /// Checkpoint file (the run's newest when omitted).
-        #[arg(long)]
-        checkpoint: Option<PathBuf>,
-        /// Segments per actuator to evaluate at (the checkpoint's when omitted).
-        #[arg(long, value_parser = segments_arg())]
-        segments: Option<usize>,
-        /// Episodes.
-        #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..=100_000))]
-        episodes: u64,
-        /// Seed of the evaluation episodes.
-        #[arg(long, default_value_t = 12345)]
-        seed: u64,
-        /// Env worker threads.
-        #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..=256))]
-        threads: u64,
-        /// Sample actions as in training instead of taking the policy's mean.
-        #[arg(long)]
-        stochastic: bool,
-    },
-    /// Print a task's observation layout (field, indices, meaning) as markdown.
-    Layout {
-        /// Task.
-        #[arg(long, value_enum)]
-        task: TaskKind,
-    },
-    /// Curriculum vs constant top-N training, same seeds, side by side.
-    Compare {
-        /// Task.
-        #[arg(long, value_enum)]
-        task: TaskKind,
-        /// Seeds per arm (0..seeds).
-        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=100))]
-        seeds: u64,
-        /// Env steps per run.
-        #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
-        steps: u64,
-        /// Evaluation episodes at the top N.
-        #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..=10_000))]
-        episodes: u64,
-        /// Config file merged over the task's defaults.
-        #[arg(long)]
-        config: Option<PathBuf>,
-        /// Output folder (default runs/compare-<task>-<UTC timestamp>).
-        #[arg(long)]
-        out: Option<PathBuf>,
-    },
-    /// Record rollouts as MCAP (open in Foxglove: 3D panel, topic /scene).
-    Export {
-        /// Run folder whose policy to record.
-        #[arg(long, required_unless_present = "random", conflicts_with = "random")]
-        run: Option<PathBuf>,
-        /// Checkpoint file (the run's newest when omitted).
-        #[arg(long, requires = "run")]
-        checkpoint: Option<PathBuf>,
-        /// Record uniform random actions instead of a policy (needs --task).
-        #[arg(long, requires = "task")]
-        random: bool,
-        /// Task (with --random).
-        #[arg(long, value_enum)]
-        task: Option<TaskKind>,
-        /// Segments per actuator (the checkpoint's, or 5 with --random, when omitted).
-        #[arg(long, value_parser = segments_arg())]
-        segments: Option<usize>,
-        /// Episodes to record.
-        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=10_000))]
-        episodes: u64,
-        /// Seed of the episodes.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Output file (.mcap).
-        #[arg(long)]
-        out: PathBuf,
-    },
-    /// Draw PNG frames and a filmstrip of an episode from an MCAP recording or a run.
-    Render {
-        /// Recording to draw.
-        #[arg(long = "in", required_unless_present = "run", conflicts_with = "run")]
-        input: Option<PathBuf>,
-        /// Or: a run folder; one episode of its policy is recorded first.
-        #[arg(long)]
-        run: Option<PathBuf>,
-        /// Output folder for the PNGs.
-        #[arg(long)]
-        out: PathBuf,
-        /// Which episode of the recording (0 = first).
-        #[arg(long, default_value_t = 0)]
-        episode: usize,
-        /// Draw every k-th step.
-        #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..=10_000))]
-        every: u64,
-    },
-    /// Reaching: the share of targets some constant action reaches in an
-    /// episode (a success rate any policy can attain under the torque ramp).
-    Reachable {
-        /// Segments per actuator.
-        #[arg(long, default_value_t = 5, value_parser = segments_arg())]
-        segments: usize,
-        /// Constant actions per actuator on a grid over the reachable torques (2..=21).
-        #[arg(long, default_value_t = 9)]
-        grid: usize,
-        /// Targets drawn from the task's distribution.
-        #[arg(long, default_value_t = 2000, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
-        targets: u64,
-        /// Seed of the targets.
-        #[arg(long, default_value_t = 12345)]
-        seed: u64,
-        /// Config file (planar_reach defaults otherwise).
-        #[arg(long)]
-        config: Option<PathBuf>,
-        /// PNG of the targets, reachable or not, and the final tips.
-        #[arg(long)]
-        plot: Option<PathBuf>,
-    },
-    /// Redraw a run's plots/training.png from its metrics.csv.
-    Plot {
-        /// Run folder.
-        #[arg(long)]
-        run: PathBuf,
-    },
-    /// Measure env steps per second against a bare mj_step loop on the same model.
-    BenchEnv {
-        /// Task.
-        #[arg(long, value_enum)]
-        task: TaskKind,
-        /// Segments per actuator.
-        #[arg(long, value_parser = segments_arg())]
-        segments: usize,
-        /// Env steps per measurement round (over all envs).
-        #[arg(long, default_value_t = 20_000, value_parser = clap::value_parser!(u64).range(1..))]
-        steps: u64,
-        /// Worker threads.
-        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=256))]
-        threads: u64,
-        /// Environments (default: 4 per thread).
-        #[arg(long, value_parser = clap::value_parser!(u64).range(1..=4096))]
-        envs: Option<u64>,
-        /// Measurement rounds; env and raw alternate, medians are reported.
-        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=100))]
-        rounds: u64,
-        /// Config file (task defaults otherwise).
-        #[arg(long)]
-        config: Option<PathBuf>,
-    },
-    /// Error of a physics step against the same scene at 0.1 ms (JSON line).
-    Fidelity {
-        /// Task.
-        #[arg(long, value_enum)]
-        task: TaskKind,
-        /// Segments per actuator.
-        #[arg(long, value_parser = segments_arg())]
-        segments: usize,
-        /// Physics step to judge, s (must divide the action time; the
-        /// config's step at this N when omitted).
-        #[arg(long)]
-        dt: Option<f64>,
-        /// Integrator (the config's when omitted).
-        #[arg(long, value_enum)]
-        integrator: Option<Integrator>,
-        /// Seed of the random action sequence.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Judge every step dividing the action time with every integrator
-        /// and benchmark the faithful ones (minutes at N=20).
-        #[arg(long, conflicts_with_all = ["dt", "integrator"])]
-        sweep: bool,
-        /// Run this many random episodes at the config's setting and count
-        /// divergences.
-        #[arg(long, value_name = "EPISODES", conflicts_with_all = ["dt", "integrator"])]
-        divergence: Option<usize>,
-        /// Config file (task defaults otherwise).
-        #[arg(long)]
-        config: Option<PathBuf>,
-    },
-}
-
-fn load_config(task: TaskKind, path: Option<&PathBuf>) -> Result<Config> {
-    Ok(match path {
-        Some(p) => Config::load(p, Some(task))?,
-        None => Config::default_for(task),
-    })
-}
-
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Mjcf {
@@ -303,13 +52,11 @@ fn run(cli: Cli) -> Result<()> {
             let tasks = task.map_or(TaskKind::ALL.to_vec(), |t| vec![t]);
             let counts = segments.map_or(COMMITTED_SEGMENTS.to_vec(), |n| vec![n]);
             for task in tasks {
-                let config = load_config(task, config.as_ref())?;
+                let config = load_config(task, config.as_deref())?;
                 for &n in &counts {
-                    let path = write_mjcf(&config, n, &out)?;
-                    out!("wrote {}", path.display());
+                    out!("wrote {}", write_mjcf(&config, n, &out)?.display());
                 }
             }
-            Ok(())
         }
         Command::Train {
             task,
@@ -321,76 +68,24 @@ fn run(cli: Cli) -> Result<()> {
             threads,
             resume,
         } => {
-            let (mut cfg, run) = match &resume {
-                Some(dir) => {
-                    let run = RunDir::open(dir)?;
-                    (Config::load(&run.config_path(), None)?, run)
-                }
-                None => {
-                    let task = task.ok_or_else(|| Error::Usage("--task is required".into()))?;
-                    let mut cfg = load_config(task, config.as_ref())?;
-                    if let Some(n) = segments {
-                        // A constant N replaces the curriculum.
-                        cfg.train.segments = n;
-                        cfg.curriculum.enabled = false;
-                    }
-                    if let Some(s) = seed {
-                        cfg.train.seed = s;
-                    }
-                    let out = out.unwrap_or_else(|| {
-                        PathBuf::from("runs").join(format!("{}-{}", task.name(), utc_timestamp()))
-                    });
-                    cfg.validate()?;
-                    (cfg, RunDir::create(&out)?)
-                }
-            };
-            if let Some(s) = steps {
-                cfg.train.total_steps = s;
-            }
-            if let Some(t) = threads {
-                cfg.train.env_threads = t as usize;
-            }
-            let interrupt = Arc::new(AtomicBool::new(false));
-            let flag = interrupt.clone();
-            let _ = ctrlc::set_handler(move || {
-                if flag.swap(true, Ordering::SeqCst) {
-                    eprintln!("\nsecond Ctrl-C: stopping now (the last checkpoint is intact)");
-                    std::process::exit(130);
-                }
-                eprintln!("\nCtrl-C: finishing this update and writing a checkpoint (Ctrl-C again to stop now)");
-            });
-            eprintln!(
-                "training {} for {} steps into {}",
-                cfg.task,
-                cfg.train.total_steps,
-                run.root().display()
-            );
-            let opts = TrainOptions {
-                resume: resume.is_some(),
+            let report = run_train(&TrainArgs {
+                task,
+                segments,
+                steps,
+                seed,
+                config,
+                out,
+                threads: threads.map(|t| t as usize),
+                resume,
                 progress: true,
-                interrupt,
-            };
-            let summary = train(&cfg, &run, &opts)?;
-            if let Some(last) = &summary.last {
-                out!(
-                    "{} steps in {:.0} s ({} updates): last return {:.1}, success {:.0}%, final distance {:.2} cm; learner share of wall time {:.0}%",
-                    summary.steps,
-                    summary.wall_s,
-                    summary.updates,
-                    last.mean_return,
-                    100.0 * last.success_rate,
-                    last.mean_final_distance_cm,
-                    100.0 * summary.learner_share
-                );
+            })?;
+            if let Some(line) = report.summary_line() {
+                out!("{line}");
             }
-            out!("run folder: {}", run.root().display());
-            if summary.interrupted {
-                return Err(Error::Interrupted(format!(
-                    "checkpoint written; continue with: complexity-curriculum train --resume {}",
-                    run.root().display()
-                )));
+            out!("run folder: {}", report.run.display());
+            if let Some(e) = report.interrupted() {
+                return Err(e);
             }
-            Ok(())
         }
         Command::Eval {
             run,
@@ -401,38 +96,20 @@ fn run(cli: Cli) -> Result<()> {
             threads,
             stochastic,
         } => {
-            let mut policy = load_policy(&run, checkpoint.as_deref())?;
-            let segments = segments.unwrap_or(policy.meta.segments.max(1));
-            let r = evaluate(
-                &policy.config,
-                &mut policy.learner,
+            let r = run_eval(&EvalArgs {
+                run,
+                checkpoint,
                 segments,
-                episodes as usize,
+                episodes: episodes as usize,
                 seed,
-                threads as usize,
-                !stochastic,
-            )?;
-            out!(
-                "{} at N={}: success {:.1}% over {} episodes ({} actions), mean return {:.1}, mean final distance {:.2} cm (checkpoint {}, step {})",
-                r.task,
-                r.segments,
-                100.0 * r.success_rate,
-                r.episodes,
-                if r.deterministic { "mean" } else { "sampled" },
-                r.mean_return,
-                r.mean_final_distance_cm,
-                policy.checkpoint.display(),
-                policy.meta.step
-            );
-            out!(
-                "{}",
-                serde_json::to_string(&r).map_err(|e| Error::Usage(e.to_string()))?
-            );
-            Ok(())
+                threads: threads as usize,
+                stochastic,
+            })?;
+            out!("{}", r.summary_line());
+            out!("{}", json_line(&r.report)?);
         }
         Command::Layout { task } => {
             out!("{}", task.layout().markdown_table().trim_end());
-            Ok(())
         }
         Command::Compare {
             task,
@@ -442,24 +119,10 @@ fn run(cli: Cli) -> Result<()> {
             config,
             out,
         } => {
-            let cfg = load_config(task, config.as_ref())?;
-            let out = out.unwrap_or_else(|| {
-                PathBuf::from("runs").join(format!("compare-{}-{}", task.name(), utc_timestamp()))
-            });
-            let interrupt = Arc::new(AtomicBool::new(false));
-            let flag = interrupt.clone();
-            let _ = ctrlc::set_handler(move || {
-                if flag.swap(true, Ordering::SeqCst) {
-                    std::process::exit(130);
-                }
-                eprintln!("\nCtrl-C: finishing the current update and stopping");
-            });
-            compare(&cfg, seeds, steps, &out, episodes as usize, interrupt)?;
-            let md = std::fs::read_to_string(out.join("compare.md"))
-                .map_err(|e| Error::io("read", out.join("compare.md"), e))?;
-            out!("{md}");
+            let cfg = load_config(task, config.as_deref())?;
+            let (table, out) = run_compare(&cfg, seeds, steps, out.as_deref(), episodes as usize)?;
+            out!("{table}");
             out!("wrote {}", out.display());
-            Ok(())
         }
         Command::Export {
             run,
@@ -471,35 +134,23 @@ fn run(cli: Cli) -> Result<()> {
             seed,
             out,
         } => {
-            let summary = if random {
-                let task = task.ok_or_else(|| Error::Usage("--random needs --task".into()))?;
-                let cfg = Config::default_for(task);
-                let mut actor = random_actor(seed);
-                export(
-                    &cfg,
-                    &mut actor,
-                    segments.unwrap_or(5),
-                    episodes as usize,
-                    seed,
-                    &out,
-                )?
-            } else {
-                let run =
-                    run.ok_or_else(|| Error::Usage("--run or --random is required".into()))?;
-                let mut policy = load_policy(&run, checkpoint.as_deref())?;
-                let n = segments.unwrap_or(policy.meta.segments.max(1));
-                let mut actor = Actor::Policy(&mut policy.learner);
-                export(&policy.config, &mut actor, n, episodes as usize, seed, &out)?
+            let source = match (random, task, run) {
+                (true, Some(task), _) => ExportSource::Random(task),
+                (true, None, _) => return Err(Error::Usage("--random needs --task".into())),
+                (false, _, Some(run)) => ExportSource::Run { run, checkpoint },
+                (false, _, None) => {
+                    return Err(Error::Usage("--run or --random is required".into()))
+                }
             };
+            let s = run_export(&source, segments, episodes as usize, seed, &out)?;
             out!(
                 "wrote {}: {} messages, {} episodes, {:.2} s of simulation, {} bytes",
                 out.display(),
-                summary.messages,
-                summary.episodes,
-                summary.duration_s,
-                summary.bytes
+                s.messages,
+                s.episodes,
+                s.duration_s,
+                s.bytes
             );
-            Ok(())
         }
         Command::Render {
             input,
@@ -508,36 +159,15 @@ fn run(cli: Cli) -> Result<()> {
             episode,
             every,
         } => {
-            let input = match (input, run) {
-                (Some(i), _) => i,
-                (None, Some(run)) => {
-                    let mut policy = load_policy(&run, None)?;
-                    let n = policy.meta.segments.max(1);
-                    complexity_curriculum::fsutil::create_dir_all(&out)?;
-                    let path = out.join("rollout.mcap");
-                    let mut actor = Actor::Policy(&mut policy.learner);
-                    export(&policy.config, &mut actor, n, episode + 1, 0, &path)?;
-                    path
-                }
+            let source = match (input, run) {
+                (Some(i), _) => RenderSource::Recording(i),
+                (None, Some(run)) => RenderSource::Run(run),
                 (None, None) => return Err(Error::Usage("--in or --run is required".into())),
             };
-            let rec = read_recording(&input).map_err(Error::input)?;
-            let r = render_recording(
-                &rec,
-                &out,
-                &RenderOptions {
-                    episode,
-                    every: every as usize,
-                },
-            )?;
             out!(
-                "drew {} frames and {} from episode {} of {}",
-                r.frames.len(),
-                r.filmstrip.display(),
-                r.episode,
-                input.display()
+                "{}",
+                run_render(&source, &out, episode, every as usize)?.summary_line()
             );
-            Ok(())
         }
         Command::Fidelity {
             task,
@@ -549,23 +179,9 @@ fn run(cli: Cli) -> Result<()> {
             divergence,
             config,
         } => {
-            let config = load_config(task, config.as_ref())?;
-            let mode = match (sweep, divergence) {
-                (true, Some(_)) => {
-                    return Err(Error::Usage(
-                        "--sweep and --divergence are separate runs: give one".into(),
-                    ))
-                }
-                (true, None) => FidelityMode::Sweep,
-                (false, Some(episodes)) => FidelityMode::Divergence { episodes, seed },
-                (false, None) => FidelityMode::One {
-                    dt_s: dt,
-                    integrator,
-                    seed,
-                },
-            };
+            let config = load_config(task, config.as_deref())?;
+            let mode = FidelityMode::from_flags(sweep, divergence, dt, integrator, seed)?;
             out!("{}", run_fidelity(&config, segments, mode)?);
-            Ok(())
         }
         Command::Reachable {
             segments,
@@ -575,7 +191,7 @@ fn run(cli: Cli) -> Result<()> {
             config,
             plot,
         } => {
-            let config = load_config(TaskKind::PlanarReach, config.as_ref())?;
+            let config = load_config(TaskKind::PlanarReach, config.as_deref())?;
             let r = reachable(
                 &config,
                 segments,
@@ -588,15 +204,10 @@ fn run(cli: Cli) -> Result<()> {
             if let Some(p) = &plot {
                 out!("wrote {}", p.display());
             }
-            out!(
-                "{}",
-                serde_json::to_string(&r).map_err(|e| Error::Usage(e.to_string()))?
-            );
-            Ok(())
+            out!("{}", json_line(&r)?);
         }
         Command::Plot { run } => {
             out!("wrote {}", redraw_plots(&run)?.display());
-            Ok(())
         }
         Command::BenchEnv {
             task,
@@ -607,39 +218,20 @@ fn run(cli: Cli) -> Result<()> {
             rounds,
             config,
         } => {
-            let config = load_config(task, config.as_ref())?;
-            let envs = envs.unwrap_or(4 * threads) as usize;
+            let config = load_config(task, config.as_deref())?;
             let r = bench_env(
                 &config,
                 segments,
                 steps as usize,
                 threads as usize,
-                envs,
+                envs.map(|e| e as usize),
                 rounds as usize,
             )?;
-            out!(
-                "{} N={} ({} hinges), dt {} s {}, {} physics steps/action, {} envs on {} thread(s)",
-                r.task,
-                r.segments,
-                4 * r.segments,
-                r.physics_dt_s,
-                r.integrator,
-                r.substeps,
-                r.envs,
-                r.threads
-            );
-            out!(
-                "  env steps/s {:>10.0}   raw mj_step/s {:>10.0}   overhead {:+.1}%   (median of {} rounds)",
-                r.env_steps_per_s, r.raw_mj_steps_per_s, r.overhead_pct, r.rounds
-            );
-            out!(
-                "{}",
-                serde_json::to_string(&r)
-                    .map_err(|e| complexity_curriculum::Error::Usage(e.to_string()))?
-            );
-            Ok(())
+            out!("{}", bench_env::summary(&r));
+            out!("{}", json_line(&r)?);
         }
     }
+    Ok(())
 }
 
 fn main() {

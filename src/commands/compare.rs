@@ -100,6 +100,36 @@ fn fmt_opt(x: Option<f64>) -> String {
     x.map_or("not reached".into(), |v| format!("{v:.0}"))
 }
 
+/// The `compare` command: installs the Ctrl-C handler, runs the comparison
+/// into `out` (default `runs/compare-<task>-<UTC timestamp>`) and returns
+/// the table it wrote (`compare.md`) and the folder.
+pub fn run_compare(
+    base: &Config,
+    seeds: u64,
+    steps: u64,
+    out: Option<&Path>,
+    episodes: usize,
+) -> Result<(String, PathBuf)> {
+    let out = out.map_or_else(
+        || {
+            PathBuf::from("runs").join(format!(
+                "compare-{}-{}",
+                base.task.name(),
+                super::timestamp::utc_timestamp()
+            ))
+        },
+        Path::to_path_buf,
+    );
+    let interrupt = super::interrupt::interrupt_on_ctrl_c(
+        "Ctrl-C: finishing the current update and stopping",
+        None,
+    );
+    compare(base, seeds, steps, &out, episodes, interrupt)?;
+    let md = out.join("compare.md");
+    let table = std::fs::read_to_string(&md).map_err(|e| Error::io("read", md, e))?;
+    Ok((table, out))
+}
+
 /// Runs the comparison into `out` and returns every run's result.
 pub fn compare(
     base: &Config,

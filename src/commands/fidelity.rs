@@ -31,6 +31,31 @@ pub enum FidelityMode {
     },
 }
 
+impl FidelityMode {
+    /// The mode the flags ask for: `--sweep`, `--divergence EPISODES`, or
+    /// one setting (`--dt`, `--integrator`).
+    pub fn from_flags(
+        sweep: bool,
+        divergence: Option<usize>,
+        dt_s: Option<f64>,
+        integrator: Option<Integrator>,
+        seed: u64,
+    ) -> Result<FidelityMode> {
+        match (sweep, divergence) {
+            (true, Some(_)) => Err(Error::Usage(
+                "--sweep and --divergence are separate runs: give one".into(),
+            )),
+            (true, None) => Ok(FidelityMode::Sweep),
+            (false, Some(episodes)) => Ok(FidelityMode::Divergence { episodes, seed }),
+            (false, None) => Ok(FidelityMode::One {
+                dt_s,
+                integrator,
+                seed,
+            }),
+        }
+    }
+}
+
 fn json<T: serde::Serialize>(value: &T) -> Result<String> {
     serde_json::to_string(value).map_err(|e| Error::Usage(e.to_string()))
 }

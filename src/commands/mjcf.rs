@@ -1,21 +1,15 @@
 //! `mjcf`: write the scene a task simulates at N segments per actuator.
 
-use crate::arm::write_scene;
 use crate::config::Config;
 use crate::error::Result;
 use crate::fsutil;
-use crate::task::{task_scene, TaskKind};
+pub use crate::scene::scene_xml;
+use crate::task::TaskKind;
 use std::path::{Path, PathBuf};
 
 /// The file name of a task's scene at N: `planar_reach_n05.xml`.
 pub fn scene_file_name(task: TaskKind, segments: usize) -> String {
     format!("{}_n{segments:02}.xml", task.name())
-}
-
-/// The MJCF text of a task at N under `config`.
-pub fn scene_xml(config: &Config, segments: usize) -> Result<String> {
-    let scene = task_scene(config.task, segments, &config.scene_params(segments))?;
-    Ok(write_scene(&scene)?)
 }
 
 /// Writes `DIR/<task>_nNN.xml` atomically and returns its path.

@@ -2,10 +2,10 @@
 //! bound to it, named indices and the settled rest state.
 
 use crate::arm::{uniform_fractions, Backbone, Discretization};
-use crate::commands::mjcf::scene_xml;
 use crate::config::Config;
 use crate::error::{Error, Result};
 use crate::mujoco::{Data, MjError, Model, SiteId};
+use crate::scene::scene_xml;
 use crate::task::{Task, TaskKind, BACKBONE_POINTS};
 use std::sync::Arc;
 

@@ -3,9 +3,8 @@
 //! the divergence check the chosen settings must pass.
 
 use super::{FidelityReport, Reference, SWEEP_STEPS_S};
-use crate::commands::bench_env::bench_env;
 use crate::config::{Auto, Config};
-use crate::env::{Env, EnvModel};
+use crate::env::{bench_env, Env, EnvModel};
 use crate::error::Result;
 use crate::mujoco::Integrator;
 use rand::{Rng, SeedableRng};

@@ -1,10 +1,9 @@
 //! The training loop: CleanRL's PPO over a `VecEnv`, writing a run folder
 //! as it goes, checkpointing atomically and stopping cleanly on Ctrl-C.
 
-mod config;
 mod episodes;
 
-pub use config::TrainConfig;
+pub use crate::config::TrainConfig;
 pub use episodes::EpisodeTally;
 
 use crate::config::Config;

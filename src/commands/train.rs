@@ -1,0 +1,129 @@
+//! `train`: a fresh run from a task's defaults (and flags), or `--resume`
+//! of a run folder; Ctrl-C finishes the update and checkpoints.
+
+use super::interrupt::interrupt_on_ctrl_c;
+use super::load_config;
+use super::timestamp::utc_timestamp;
+use crate::config::Config;
+use crate::error::{Error, Result};
+use crate::run::RunDir;
+use crate::task::TaskKind;
+use crate::train::{train, TrainOptions, TrainSummary};
+use std::path::PathBuf;
+
+/// The `train` command's flags.
+#[derive(Debug, Clone, Default)]
+pub struct TrainArgs {
+    /// Task of a fresh run (required unless `resume`).
+    pub task: Option<TaskKind>,
+    /// Train at this constant N instead of the curriculum.
+    pub segments: Option<usize>,
+    /// Env steps to train for (overrides `train.total_steps`).
+    pub steps: Option<u64>,
+    /// Seed (overrides `train.seed`).
+    pub seed: Option<u64>,
+    /// Config file merged over the task's defaults.
+    pub config: Option<PathBuf>,
+    /// Run folder (default `runs/<task>-<UTC timestamp>`).
+    pub out: Option<PathBuf>,
+    /// Env worker threads (overrides `train.env_threads`).
+    pub threads: Option<usize>,
+    /// Continue the run in this folder from its last checkpoint.
+    pub resume: Option<PathBuf>,
+    /// Show a progress bar.
+    pub progress: bool,
+}
+
+/// What `train` reports.
+#[derive(Debug, Clone)]
+pub struct TrainReport {
+    /// The run folder.
+    pub run: PathBuf,
+    /// Steps, wall time, last metrics, whether Ctrl-C stopped it.
+    pub summary: TrainSummary,
+}
+
+impl TrainReport {
+    /// The result line (none before the first update).
+    pub fn summary_line(&self) -> Option<String> {
+        let s = &self.summary;
+        s.last.as_ref().map(|last| {
+            format!(
+                "{} steps in {:.0} s ({} updates): last return {:.1}, success {:.0}%, final distance {:.2} cm; learner share of wall time {:.0}%",
+                s.steps,
+                s.wall_s,
+                s.updates,
+                last.mean_return,
+                100.0 * last.success_rate,
+                last.mean_final_distance_cm,
+                100.0 * s.learner_share
+            )
+        })
+    }
+
+    /// The error to end with when Ctrl-C stopped the run: how to continue.
+    pub fn interrupted(&self) -> Option<Error> {
+        self.summary.interrupted.then(|| {
+            Error::Interrupted(format!(
+                "checkpoint written; continue with: complexity-curriculum train --resume {}",
+                self.run.display()
+            ))
+        })
+    }
+}
+
+/// Resolves the config and run folder, installs the Ctrl-C handler and
+/// trains (printing where to on stderr).
+pub fn run_train(args: &TrainArgs) -> Result<TrainReport> {
+    let (mut config, run) = match &args.resume {
+        Some(dir) => {
+            let run = RunDir::open(dir)?;
+            (Config::load(&run.config_path(), None)?, run)
+        }
+        None => {
+            let task = args
+                .task
+                .ok_or_else(|| Error::Usage("--task is required".into()))?;
+            let mut config = load_config(task, args.config.as_deref())?;
+            if let Some(n) = args.segments {
+                // A constant N replaces the curriculum.
+                config.train.segments = n;
+                config.curriculum.enabled = false;
+            }
+            if let Some(s) = args.seed {
+                config.train.seed = s;
+            }
+            let out = args.out.clone().unwrap_or_else(|| {
+                PathBuf::from("runs").join(format!("{}-{}", task.name(), utc_timestamp()))
+            });
+            config.validate()?;
+            (config, RunDir::create(&out)?)
+        }
+    };
+    if let Some(s) = args.steps {
+        config.train.total_steps = s;
+    }
+    if let Some(t) = args.threads {
+        config.train.env_threads = t;
+    }
+    let interrupt = interrupt_on_ctrl_c(
+        "Ctrl-C: finishing this update and writing a checkpoint (Ctrl-C again to stop now)",
+        Some("second Ctrl-C: stopping now (the last checkpoint is intact)"),
+    );
+    eprintln!(
+        "training {} for {} steps into {}",
+        config.task,
+        config.train.total_steps,
+        run.root().display()
+    );
+    let opts = TrainOptions {
+        resume: args.resume.is_some(),
+        progress: args.progress,
+        interrupt,
+    };
+    let summary = train(&config, &run, &opts)?;
+    Ok(TrainReport {
+        run: run.root().to_path_buf(),
+        summary,
+    })
+}

@@ -1,0 +1,275 @@
+//! Run configuration: serde structs, the embedded per-task defaults and
+//! validation with messages that name the field and its allowed range.
+//!
+//! A user file is merged over the task's embedded defaults
+//! (`configs/<task>.yaml`), so it needs only the fields it changes; unknown
+//! keys are rejected.
+//!
+//! Files: `error.rs` (what can be wrong), `sections.rs` (physics and env),
+//! `train.rs` (the `train:` section), `validate.rs` (the ranges).
+
+mod error;
+mod sections;
+mod train;
+mod validate;
+
+pub use crate::physics_table::ResolvedPhysics;
+pub use error::ConfigError;
+pub use sections::{Auto, AutoWord, EnvConfig, PhysicsConfig};
+pub use train::TrainConfig;
+
+use crate::arm::{ArmSpec, PhysicsOptions};
+use crate::task::{SceneParams, TaskKind};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Embedded default configuration of planar reaching.
+pub const PLANAR_REACH_YAML: &str = include_str!("../../configs/planar_reach.yaml");
+/// Embedded default configuration of block pushing.
+pub const BLOCK_PUSH_YAML: &str = include_str!("../../configs/block_push.yaml");
+
+/// A whole run configuration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    /// Which task.
+    pub task: TaskKind,
+    /// The soft arm.
+    pub arm: ArmSpec,
+    /// Physics stepping.
+    pub physics: PhysicsConfig,
+    /// Environment.
+    pub env: EnvConfig,
+    /// PPO hyper-parameters.
+    pub ppo: crate::ppo::PpoConfig,
+    /// Training length, threads, seed and run-folder upkeep.
+    pub train: TrainConfig,
+    /// The fidelity curriculum.
+    pub curriculum: crate::curriculum::CurriculumConfig,
+}
+
+fn embedded_yaml(task: TaskKind) -> &'static str {
+    match task {
+        TaskKind::PlanarReach => PLANAR_REACH_YAML,
+        TaskKind::BlockPush => BLOCK_PUSH_YAML,
+    }
+}
+
+/// Recursively overlays `over` onto `base` (mappings merge, others replace).
+fn merge(base: &mut serde_yaml::Value, over: serde_yaml::Value) {
+    match (base, over) {
+        (serde_yaml::Value::Mapping(b), serde_yaml::Value::Mapping(o)) => {
+            for (k, v) in o {
+                match b.get_mut(&k) {
+                    Some(slot) => merge(slot, v),
+                    None => {
+                        b.insert(k, v);
+                    }
+                }
+            }
+        }
+        (slot, v) => *slot = v,
+    }
+}
+
+fn parse_value(text: &str, origin: &str) -> Result<serde_yaml::Value, ConfigError> {
+    serde_yaml::from_str(text).map_err(|e| ConfigError::Parse {
+        origin: origin.into(),
+        message: e.to_string(),
+    })
+}
+
+/// The embedded defaults of `task`, parsed once and not validated (the
+/// validation itself compares against them).
+fn embedded_unvalidated(task: TaskKind) -> &'static Config {
+    static REACH: std::sync::OnceLock<Config> = std::sync::OnceLock::new();
+    static PUSH: std::sync::OnceLock<Config> = std::sync::OnceLock::new();
+    let cell = match task {
+        TaskKind::PlanarReach => &REACH,
+        TaskKind::BlockPush => &PUSH,
+    };
+    cell.get_or_init(|| {
+        serde_yaml::from_str(embedded_yaml(task))
+            .expect("embedded default configs parse (checked by tests)")
+    })
+}
+
+impl Config {
+    /// The task's embedded defaults.
+    pub fn default_for(task: TaskKind) -> Config {
+        Config::from_yaml_over_defaults(task, "{}", "embedded defaults")
+            .expect("embedded default configs are valid (checked by tests)")
+    }
+
+    /// Parses `text` over the defaults of `task` and validates the result.
+    pub fn from_yaml_over_defaults(
+        task: TaskKind,
+        text: &str,
+        origin: &str,
+    ) -> Result<Config, ConfigError> {
+        let mut value = parse_value(embedded_yaml(task), "embedded defaults")?;
+        let over = parse_value(text, origin)?;
+        if let Some(found) = over.get("task") {
+            let found: TaskKind =
+                serde_yaml::from_value(found.clone()).map_err(|e| ConfigError::Parse {
+                    origin: origin.into(),
+                    message: format!("task: {e}"),
+                })?;
+            if found != task {
+                return Err(ConfigError::TaskMismatch {
+                    found,
+                    wanted: task,
+                });
+            }
+        }
+        if !over.is_null() {
+            merge(&mut value, over);
+        }
+        let config: Config = serde_yaml::from_value(value).map_err(|e| ConfigError::Parse {
+            origin: origin.into(),
+            message: e.to_string(),
+        })?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Loads a config file for `task` (or the task the file names when
+    /// `task` is None).
+    pub fn load(path: &Path, task: Option<TaskKind>) -> Result<Config, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+            path: path.display().to_string(),
+            source,
+        })?;
+        let origin = path.display().to_string();
+        let task = match task {
+            Some(t) => t,
+            None => {
+                let v = parse_value(&text, &origin)?;
+                match v.get("task") {
+                    Some(t) => {
+                        serde_yaml::from_value(t.clone()).map_err(|e| ConfigError::Parse {
+                            origin: origin.clone(),
+                            message: format!("task: {e}"),
+                        })?
+                    }
+                    None => {
+                        return Err(ConfigError::Parse {
+                            origin,
+                            message: "no `task` given (planar_reach or block_push)".into(),
+                        })
+                    }
+                }
+            }
+        };
+        Config::from_yaml_over_defaults(task, &text, &origin)
+    }
+
+    /// The resolved config as YAML (what a run folder records).
+    pub fn to_yaml(&self) -> String {
+        serde_yaml::to_string(self).expect("config serializes")
+    }
+}
+
+impl Config {
+    /// The physics step and integrator at `segments`: fixed values as
+    /// given, `auto` from the measured table. An automatic step that does not
+    /// divide the action time falls back to the largest divisor below it.
+    pub fn physics_for(&self, segments: usize) -> ResolvedPhysics {
+        let auto = crate::physics_table::default_physics(self.task, segments);
+        let mut dt = self.physics.physics_dt_s.or(auto.physics_dt_s);
+        if matches!(self.physics.physics_dt_s, Auto::Auto(_)) {
+            let ratio = (self.env.action_time_s / dt - 1e-9).ceil().max(1.0);
+            dt = self.env.action_time_s / ratio;
+        }
+        ResolvedPhysics {
+            physics_dt_s: dt,
+            integrator: self.physics.integrator.or(auto.integrator),
+        }
+    }
+
+    /// Physics steps per action at `segments`.
+    pub fn substeps(&self, segments: usize) -> usize {
+        (self.env.action_time_s / self.physics_for(segments).physics_dt_s).round() as usize
+    }
+
+    /// What the scene writer needs at `segments`.
+    pub fn scene_params(&self, segments: usize) -> SceneParams {
+        let physics = self.physics_for(segments);
+        SceneParams {
+            arm: self.arm.clone(),
+            physics: PhysicsOptions {
+                timestep_s: physics.physics_dt_s,
+                integrator: physics.integrator,
+                disable_contacts: false,
+                solver_iterations: self.physics.solver_iterations,
+                solver_tolerance: self.physics.solver_tolerance,
+                solver: self.physics.solver,
+                jacobian: self.physics.jacobian,
+                spring_midpoint: self.physics.spring_midpoint,
+            },
+            gravity_factor: self.env.gravity_factor,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn embedded_defaults_are_valid_and_match_the_arm_defaults() {
+        for task in TaskKind::ALL {
+            let c = Config::default_for(task);
+            assert_eq!(c.task, task);
+            assert_eq!(c.arm, ArmSpec::default());
+            // The resolved YAML reads back to the same config.
+            let back = Config::from_yaml_over_defaults(task, &c.to_yaml(), "round trip").unwrap();
+            assert_eq!(back, c);
+        }
+    }
+
+    #[test]
+    fn partial_files_override_only_their_fields() {
+        let c = Config::from_yaml_over_defaults(
+            TaskKind::BlockPush,
+            "env:\n  torque_rate_per_s: 0.5\n",
+            "t",
+        )
+        .unwrap();
+        assert_eq!(c.env.torque_rate_per_s, 0.5);
+        assert_eq!(c.env.action_time_s, 0.01);
+    }
+
+    #[test]
+    fn auto_step_refuses_a_scene_it_was_not_measured_for() {
+        let fast = "env:\n  torque_rate_per_s: 20\n";
+        let e = Config::from_yaml_over_defaults(TaskKind::PlanarReach, fast, "t").unwrap_err();
+        assert!(matches!(e, ConfigError::AutoNotMeasured { .. }), "{e}");
+        assert!(e.to_string().contains("env.torque_rate_per_s"), "{e}");
+        // A given step is the user's choice; a slower ramp is covered.
+        let fixed = "env:\n  torque_rate_per_s: 20\nphysics:\n  physics_dt_s: 0.0005\n";
+        Config::from_yaml_over_defaults(TaskKind::PlanarReach, fixed, "t").unwrap();
+        let slow = "env:\n  torque_rate_per_s: 0.1\n";
+        Config::from_yaml_over_defaults(TaskKind::PlanarReach, slow, "t").unwrap();
+        let arm = "arm:\n  damping_time_s: 0.01\n";
+        let e = Config::from_yaml_over_defaults(TaskKind::BlockPush, arm, "t").unwrap_err();
+        assert!(
+            e.to_string().contains("arm.damping_time_s differs (0.01)"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn out_of_range_and_unknown_fields_name_the_field() {
+        let e =
+            Config::from_yaml_over_defaults(TaskKind::PlanarReach, "arm:\n  mass_kg: -1\n", "t")
+                .unwrap_err();
+        assert!(e.to_string().contains("arm.mass_kg"), "{e}");
+        let e =
+            Config::from_yaml_over_defaults(TaskKind::PlanarReach, "bogus: 1\n", "t").unwrap_err();
+        assert!(e.to_string().contains("bogus"), "{e}");
+        let e = Config::from_yaml_over_defaults(TaskKind::PlanarReach, "task: block_push\n", "t")
+            .unwrap_err();
+        assert!(matches!(e, ConfigError::TaskMismatch { .. }));
+    }
+}
