@@ -296,7 +296,8 @@ fn train_resume_skips_a_damaged_newest_checkpoint_saying_which_and_why() {
         stderr.contains("skipping an unreadable checkpoint")
             && stderr.contains("update-000002.safetensors")
             && stderr.contains("resuming from")
-            && stderr.contains("update-000001.safetensors"),
+            && stderr.contains("update-000001.safetensors")
+            && stderr.contains("step 128"),
         "{stderr}"
     );
     let stdout = String::from_utf8_lossy(&out.stdout);

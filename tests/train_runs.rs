@@ -35,6 +35,7 @@ fn opts(resume: bool) -> TrainOptions {
     TrainOptions {
         resume,
         progress: false,
+        announce: false,
         interrupt: Arc::new(AtomicBool::new(false)),
     }
 }

@@ -163,6 +163,7 @@ pub fn compare(
             let opts = TrainOptions {
                 resume: false,
                 progress: true,
+                announce: false,
                 interrupt: interrupt.clone(),
             };
             let summary = train(&c, &run, &opts)?;

@@ -73,7 +73,7 @@ impl TrainReport {
 }
 
 /// Resolves the config and run folder, installs the Ctrl-C handler and
-/// trains (printing where to on stderr).
+/// trains (saying what and where on stderr).
 pub fn run_train(args: &TrainArgs) -> Result<TrainReport> {
     let (mut config, run) = match &args.resume {
         Some(dir) => {
@@ -110,15 +110,10 @@ pub fn run_train(args: &TrainArgs) -> Result<TrainReport> {
         "Ctrl-C: finishing this update and writing a checkpoint (Ctrl-C again to stop now)",
         Some("second Ctrl-C: stopping now (the last checkpoint is intact)"),
     );
-    eprintln!(
-        "training {} for {} steps into {}",
-        config.task,
-        config.train.total_steps,
-        run.root().display()
-    );
     let opts = TrainOptions {
         resume: args.resume.is_some(),
         progress: args.progress,
+        announce: true,
         interrupt,
     };
     let summary = train(&config, &run, &opts)?;

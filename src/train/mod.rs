@@ -26,6 +26,9 @@ pub struct TrainOptions {
     pub resume: bool,
     /// Show a progress bar (on a terminal).
     pub progress: bool,
+    /// Say on stderr what is trained where (and from which checkpoint),
+    /// once the run folder is locked and the start point loaded.
+    pub announce: bool,
     /// Set by the Ctrl-C handler: finish the update, checkpoint, stop.
     pub interrupt: Arc<AtomicBool>,
 }
@@ -408,6 +411,17 @@ pub fn redraw_plots(root: &Path) -> Result<PathBuf> {
 /// one reads its checkpoint and continues step count, metrics and schedule.
 pub fn train(config: &Config, run: &RunDir, opts: &TrainOptions) -> Result<TrainSummary> {
     let mut t = Trainer::new(config, run, opts.resume)?;
+    if opts.announce {
+        let from = t.resumed_from().map_or(String::new(), |p| {
+            format!(" (resuming from {}, step {})", p.display(), t.step())
+        });
+        eprintln!(
+            "training {} for {} steps into {}{from}",
+            config.task,
+            config.train.total_steps,
+            run.root().display()
+        );
+    }
     let bar = progress_bar(opts.progress, config.train.total_steps, t.step());
     let mut interrupted = false;
     while !t.finished() {
