@@ -96,3 +96,29 @@ impl Error {
 
 /// Result with the crate's error.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reading_what_the_user_gave_is_bad_input_a_failed_write_is_the_works() {
+        let os = || std::io::Error::other("disk full");
+        assert_eq!(Error::io("read", "x", os()).exit_code(), 2);
+        assert_eq!(Error::io("create folder", "x", os()).exit_code(), 2);
+        assert_eq!(Error::io("write", "x", os()).exit_code(), 1);
+        let bad_file = crate::ppo::PpoError::Checkpoint {
+            path: "x.yaml".into(),
+            message: "not a safetensors file".into(),
+        };
+        assert_eq!(Error::from(bad_file).exit_code(), 1, "inside a run");
+        let bad_file = crate::ppo::PpoError::Checkpoint {
+            path: "x.yaml".into(),
+            message: "not a safetensors file".into(),
+        };
+        let input = Error::input(Error::input(bad_file));
+        assert_eq!(input.exit_code(), 2);
+        assert!(matches!(&input, Error::Input(inner) if matches!(**inner, Error::Ppo(_))));
+        assert!(input.to_string().contains("x.yaml"));
+    }
+}

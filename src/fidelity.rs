@@ -1,7 +1,8 @@
 //! How faithful a physics setting is: the arm's and the block's paths under
 //! seeded action sequences against the same scene stepped at 0.1 ms, the
-//! sweep that finds the largest faithful step per N, the divergence check,
-//! and the measured table behind `physics_dt_s: auto`.
+//! sweep that finds the largest faithful step per N and the divergence
+//! check. What they measured is written down in `physics_table` (below the
+//! config, which resolves `physics_dt_s: auto` from it).
 //!
 //! # The measure
 //!
