@@ -171,6 +171,7 @@ fn an_overlapped_run_stops_on_ctrl_c_and_resumes_saying_what_it_dropped() {
     let interrupted = TrainOptions {
         resume: false,
         progress: false,
+        announce: false,
         interrupt: Arc::new(AtomicBool::new(true)),
     };
     let summary = train(&c, &run, &interrupted).unwrap();
@@ -186,6 +187,7 @@ fn an_overlapped_run_stops_on_ctrl_c_and_resumes_saying_what_it_dropped() {
     let opts = TrainOptions {
         resume: true,
         progress: false,
+        announce: false,
         interrupt: Arc::new(AtomicBool::new(false)),
     };
     let summary = train(&c, &run, &opts).unwrap();

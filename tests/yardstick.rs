@@ -37,6 +37,7 @@ fn opts() -> TrainOptions {
     TrainOptions {
         resume: false,
         progress: false,
+        announce: false,
         interrupt: Arc::new(AtomicBool::new(false)),
     }
 }

@@ -199,3 +199,31 @@ pub fn bench_train(
         modes,
     })
 }
+
+/// The report as text: one line per mode with its per-thread table.
+pub fn summary(r: &TrainBenchReport) -> String {
+    let mut out = String::new();
+    for m in &r.modes {
+        let rounds: Vec<i64> = m
+            .rounds_steps_per_s
+            .iter()
+            .map(|x| x.round() as i64)
+            .collect();
+        out.push_str(&format!(
+            "{} N={} {} env threads, {}: {:.0} steps/s (rounds {rounds:?}); work {:.1} us/step \
+             (process CPU {:.1}), limit of {} cores {:.0} steps/s ({:.0}%)\n",
+            r.task,
+            r.segments,
+            r.threads,
+            m.mode.name(),
+            m.steps_per_s,
+            m.work_us_per_step,
+            m.cpu_us_per_step,
+            r.cores,
+            m.core_limit_steps_per_s,
+            100.0 * m.steps_per_s / m.core_limit_steps_per_s
+        ));
+        out.push_str(&m.table);
+    }
+    out
+}

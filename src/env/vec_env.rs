@@ -170,7 +170,7 @@ impl VecEnv {
     pub fn run_chunks<W: ChunkWorker>(&mut self, workers: &mut [W]) -> Result<()> {
         let chunks = self.chunk_count();
         if workers.len() != chunks {
-            return Err(Error::Usage(format!(
+            return Err(Error::Internal(format!(
                 "run_chunks needs one worker per chunk: {chunks} chunks, {} workers",
                 workers.len()
             )));

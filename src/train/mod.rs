@@ -1,12 +1,11 @@
 //! The training loop: CleanRL's PPO over a `VecEnv`, writing a run folder
 //! as it goes, checkpointing atomically and stopping cleanly on Ctrl-C.
 
-mod config;
 mod episodes;
 mod rollout;
 mod timing;
 
-pub use config::TrainConfig;
+pub use crate::config::TrainConfig;
 pub use episodes::EpisodeTally;
 pub use rollout::WorkerTiming;
 pub use timing::TrainTiming;
@@ -18,8 +17,8 @@ use crate::curriculum::{Schedule, StageProgress};
 use crate::env::{EnvModel, VecEnv};
 use crate::error::{Error, Result};
 use crate::fsutil;
-use crate::ppo::{CheckpointMeta, Learner, RolloutBuffer};
-use crate::run::{draw_training, truncate_metrics, MetricsRow, MetricsWriter, RunDir};
+use crate::ppo::{CheckpointMeta, Learner, PpoError, RolloutBuffer};
+use crate::run::{draw_training, truncate_metrics, MetricsRow, MetricsWriter, RunDir, RunLock};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -33,6 +32,9 @@ pub struct TrainOptions {
     pub resume: bool,
     /// Show a progress bar (on a terminal).
     pub progress: bool,
+    /// Say on stderr what is trained where (and from which checkpoint),
+    /// once the run folder is locked and the start point loaded.
+    pub announce: bool,
     /// Set by the Ctrl-C handler: finish the update, checkpoint, stop.
     pub interrupt: Arc<AtomicBool>,
 }
@@ -106,31 +108,34 @@ pub struct Trainer {
     eval_wall_s: f64,
     /// Wall time of this session's evaluations, s (excluded from `wall_s`).
     eval_session_s: f64,
+    resumed_from: Option<PathBuf>,
+    /// Held while the trainer lives: no other process trains into `run`.
+    _lock: RunLock,
 }
 
 impl Trainer {
     /// Starts a fresh run (writing `config.yaml` and the first stage's
     /// scene) or resumes the one in `run` from its newest checkpoint.
+    /// Locks the run folder first (see [`RunLock`]); the lock is released
+    /// when the trainer is dropped.
     pub fn new(config: &Config, run: &RunDir, resume: bool) -> Result<Trainer> {
         config.validate()?;
+        let lock = RunLock::acquire(run.root())?;
+        if let Some(stale) = lock.taken_over() {
+            eprintln!(
+                "took over the stale lock {} of {stale}: that process has ended",
+                lock.path().display()
+            );
+        }
         let ppo = &config.ppo;
         let obs_dim = config.task.layout().dim();
         let act_dim = config.arm.actuators;
-        let (learner, meta) = match (resume, run.latest_checkpoint()?) {
-            (true, Some(path)) => {
-                let (l, m) = Learner::load(&path, ppo, obs_dim, act_dim)?;
-                (l, Some(m))
-            }
-            (true, None) => {
-                return Err(Error::Usage(format!(
-                    "--resume {}: no checkpoint to resume from",
-                    run.root().display()
-                )))
-            }
-            (false, _) => (
-                Learner::new(obs_dim, act_dim, ppo, config.train.seed)?,
-                None,
-            ),
+        let (learner, meta, resumed_from) = if resume {
+            let (l, m, path) = load_newest_readable(run, ppo, obs_dim, act_dim)?;
+            (l, Some(m), Some(path))
+        } else {
+            let l = Learner::new(obs_dim, act_dim, ppo, config.train.seed)?;
+            (l, None, None)
         };
         let extra = |k: &str| meta.as_ref().and_then(|m| m.extra.get(k)).cloned();
         let (step, update) = meta.as_ref().map_or((0, 0), |m| (m.step, m.update));
@@ -194,6 +199,8 @@ impl Trainer {
                 .and_then(|w| w.parse().ok())
                 .unwrap_or(0.0),
             eval_session_s: 0.0,
+            resumed_from,
+            _lock: lock,
         };
         trainer.learner.observe_obs(trainer.vec.obs());
         trainer.build_workers()?;
@@ -266,6 +273,10 @@ impl Trainer {
         Ok(vec)
     }
 
+    /// The checkpoint a resumed run continued from.
+    pub fn resumed_from(&self) -> Option<&Path> {
+        self.resumed_from.as_deref()
+    }
     /// The learner (policy, normalizer, optimizer).
     pub fn learner(&self) -> &Learner {
         &self.learner
@@ -376,7 +387,7 @@ impl Trainer {
                 let updated = learner.update(buffer, progress);
                 let update_s = tu.elapsed().as_secs_f64();
                 let collected = collector.join().unwrap_or_else(|_| {
-                    Err(Error::Usage("a rollout worker thread panicked".into()))
+                    Err(Error::Internal("a rollout worker thread panicked".into()))
                 });
                 (collected, updated, update_s)
             });
@@ -621,6 +632,46 @@ impl Trainer {
     }
 }
 
+/// The run's newest checkpoint that loads, with its path. A damaged newer
+/// one (a disk filled up, a copy cut short) is skipped, saying so on
+/// stderr, rather than ending the run: the older one is a sound state.
+fn load_newest_readable(
+    run: &RunDir,
+    ppo: &crate::ppo::PpoConfig,
+    obs_dim: usize,
+    act_dim: usize,
+) -> Result<(Learner, CheckpointMeta, PathBuf)> {
+    let mut skipped = 0;
+    for path in run.checkpoints()?.into_iter().rev() {
+        match Learner::load(&path, ppo, obs_dim, act_dim) {
+            Ok((learner, meta)) => {
+                if skipped > 0 {
+                    eprintln!("resuming from {} instead", path.display());
+                }
+                return Ok((learner, meta, path));
+            }
+            // Unreadable or malformed: try the one before. A checkpoint of
+            // another network shape is not damage; it stops the resume.
+            Err(e @ (PpoError::Io { .. } | PpoError::Checkpoint { .. })) => {
+                eprintln!("skipping an unreadable checkpoint: {e}");
+                skipped += 1;
+            }
+            Err(e) => return Err(Error::input(e)),
+        }
+    }
+    Err(Error::Usage(if skipped > 0 {
+        format!(
+            "--resume {}: none of its {skipped} checkpoint(s) is readable",
+            run.root().display()
+        )
+    } else {
+        format!(
+            "--resume {}: no checkpoint to resume from",
+            run.root().display()
+        )
+    }))
+}
+
 fn plot_title(config: &Config, run: &RunDir) -> String {
     format!("{} - {}", config.task, run.root().display())
 }
@@ -640,6 +691,17 @@ pub fn redraw_plots(root: &Path) -> Result<PathBuf> {
 /// one reads its checkpoint and continues step count, metrics and schedule.
 pub fn train(config: &Config, run: &RunDir, opts: &TrainOptions) -> Result<TrainSummary> {
     let mut t = Trainer::new(config, run, opts.resume)?;
+    if opts.announce {
+        let from = t.resumed_from().map_or(String::new(), |p| {
+            format!(" (resuming from {}, step {})", p.display(), t.step())
+        });
+        eprintln!(
+            "training {} for {} steps into {}{from}",
+            config.task,
+            config.train.total_steps,
+            run.root().display()
+        );
+    }
     let bar = progress_bar(opts.progress, config.train.total_steps, t.step());
     if let Some(note) = t.take_resume_note() {
         bar.println(note);

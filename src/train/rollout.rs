@@ -133,7 +133,7 @@ impl RolloutWorker {
         let cpu = cpu_time::ThreadTime::now();
         let (n, od, ad) = (self.envs, self.obs_dim, self.act_dim);
         if chunk.envs.len() != n {
-            return Err(Error::Usage(format!(
+            return Err(Error::Internal(format!(
                 "worker built for {n} envs got a chunk of {}",
                 chunk.envs.len()
             )));
