@@ -227,6 +227,7 @@ impl Trainer {
                 &self.learner,
                 envs,
                 self.config.ppo.num_steps,
+                self.config.ppo.overlap,
             )?);
         }
         Ok(())

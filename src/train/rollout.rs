@@ -66,6 +66,28 @@ pub(crate) struct RolloutWorker {
     episode_starts: Vec<bool>,
     episodes: Vec<EpisodeStats>,
     timing: WorkerTiming,
+    /// Run at the lowest priority (overlap: the learner runs meanwhile).
+    low_priority: bool,
+}
+
+thread_local! {
+    /// Whether this thread already runs at the lowest priority.
+    static YIELDS_TO_LEARNER: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Puts the calling thread at the lowest CPU priority (once): with
+/// `ppo.overlap` the learner and the workers run at the same time, and the
+/// learner, one thread, is the critical path at low N, so it gets a core
+/// whenever it wants one while the workers take every cycle left. A
+/// refusal (no such right on this system) only costs speed, so it is
+/// ignored.
+fn yield_to_learner() {
+    YIELDS_TO_LEARNER.with(|done| {
+        if !done.get() {
+            let _ = thread_priority::set_current_thread_priority(thread_priority::ThreadPriority::Min);
+            done.set(true);
+        }
+    });
 }
 
 /// The seed of worker `worker`'s action sampling in rollout `rollout`: a
@@ -78,7 +100,12 @@ fn worker_rng(seed: u64, rollout: u64, worker: usize) -> ChaCha8Rng {
 
 impl RolloutWorker {
     /// A worker for `envs` envs, acting with a copy of `learner`.
-    pub(crate) fn new(learner: &Learner, envs: usize, num_steps: usize) -> Result<Self> {
+    pub(crate) fn new(
+        learner: &Learner,
+        envs: usize,
+        num_steps: usize,
+        low_priority: bool,
+    ) -> Result<Self> {
         let (od, ad) = (learner.obs_dim(), learner.act_dim());
         let rows = num_steps * envs;
         Ok(RolloutWorker {
@@ -101,6 +128,7 @@ impl RolloutWorker {
             episode_starts: vec![true; envs],
             episodes: Vec::new(),
             timing: WorkerTiming::default(),
+            low_priority,
         })
     }
 
@@ -129,6 +157,9 @@ impl RolloutWorker {
     }
 
     fn collect(&mut self, chunk: EnvChunk<'_>) -> Result<()> {
+        if self.low_priority {
+            yield_to_learner();
+        }
         let start = Instant::now();
         let cpu = cpu_time::ThreadTime::now();
         let (n, od, ad) = (self.envs, self.obs_dim, self.act_dim);
