@@ -2,6 +2,7 @@
 //! points at fixed arc-length fractions, the same points at every N.
 
 use super::spec::Discretization;
+use nalgebra::{Rotation2, Vector2};
 
 /// Samples the arm's centre line at fixed fractions of its length.
 ///
@@ -15,9 +16,8 @@ pub struct Backbone {
     piece_length_m: Vec<f64>,
     /// For each sample: (piece index, distance along that piece in m).
     samples: Vec<(usize, f64)>,
-    /// Scratch: cumulative angle and angular rate per piece.
-    /// Per piece: (sin, cos) of its cumulative angle, its cumulative rate.
-    scratch: Vec<(f64, f64, f64)>,
+    /// Scratch per piece: its unit direction and cumulative angular rate.
+    scratch: Vec<(Vector2<f64>, f64)>,
 }
 
 impl Backbone {
@@ -42,7 +42,7 @@ impl Backbone {
             })
             .collect();
         Backbone {
-            scratch: vec![(0.0, 1.0, 0.0); piece_length_m.len()],
+            scratch: vec![(Vector2::y(), 0.0); piece_length_m.len()],
             piece_length_m,
             samples,
         }
@@ -70,28 +70,25 @@ impl Backbone {
                 phi += q[k - 1];
                 omega += qd[k - 1];
             }
-            let (s, c) = phi.sin_cos();
-            *slot = (s, c, omega);
+            // Turning from `along` (+y) toward `lateral` (+x) is clockwise.
+            *slot = (Rotation2::new(-phi) * Vector2::y(), omega);
         }
-        let mut start = [0.0f64; 2];
-        let mut start_vel = [0.0f64; 2];
+        // d(dir)/dt = omega * (dir turned a quarter clockwise).
+        let quarter = |d: Vector2<f64>| Vector2::new(d.y, -d.x);
+        let mut start = Vector2::zeros();
+        let mut start_vel = Vector2::zeros();
         let mut piece = 0;
         for (i, &(p, offset)) in self.samples.iter().enumerate() {
             while piece < p {
-                let (s, c, omega_k) = self.scratch[piece];
+                let (dir, omega_k) = self.scratch[piece];
                 let len = self.piece_length_m[piece];
-                start[0] += len * s;
-                start[1] += len * c;
-                start_vel[0] += len * c * omega_k;
-                start_vel[1] -= len * s * omega_k;
+                start += dir * len;
+                start_vel += quarter(dir) * len * omega_k;
                 piece += 1;
             }
-            let (sin, cos, omega_p) = self.scratch[p];
-            pos[i] = [start[0] + offset * sin, start[1] + offset * cos];
-            vel[i] = [
-                start_vel[0] + offset * cos * omega_p,
-                start_vel[1] - offset * sin * omega_p,
-            ];
+            let (dir, omega_p) = self.scratch[p];
+            pos[i] = (start + dir * offset).into();
+            vel[i] = (start_vel + quarter(dir) * offset * omega_p).into();
         }
     }
 }

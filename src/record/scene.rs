@@ -16,6 +16,7 @@ use super::foxglove::{
     SpherePrimitive, Timestamp, Vector3,
 };
 use super::{BlockPose, RecordError, SceneFrame};
+use nalgebra as na;
 
 /// Topic of the 3D scene.
 pub const SCENE_TOPIC: &str = "/scene";
@@ -209,49 +210,40 @@ fn sphere(p: [f64; 3], diameter: f64, color: Color) -> SpherePrimitive {
 
 /// A cylinder of diameter `d` from `a` to `b` (local z along `b - a`).
 fn segment_cylinder(a: [f64; 3], b: [f64; 3], d: f64) -> CylinderPrimitive {
-    let v = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-    let len = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    let orientation = if len > 0.0 {
-        z_to(v.map(|c| c / len))
-    } else {
-        Quaternion::IDENTITY
-    };
+    let (a, b) = (na::Vector3::from(a), na::Vector3::from(b));
+    let v = b - a;
     CylinderPrimitive {
         pose: Pose {
-            position: Vector3::from_array([
-                (a[0] + b[0]) / 2.0,
-                (a[1] + b[1]) / 2.0,
-                (a[2] + b[2]) / 2.0,
-            ]),
-            orientation,
+            position: Vector3::from_array(((a + b) / 2.0).into()),
+            orientation: quaternion(&z_to(&v)),
         },
-        size: Vector3 { x: d, y: d, z: len },
+        size: Vector3 {
+            x: d,
+            y: d,
+            z: v.norm(),
+        },
         bottom_scale: 1.0,
         top_scale: 1.0,
         color: ARM_COLOR,
     }
 }
 
-/// The shortest rotation taking +z onto the unit vector `u`.
-pub(crate) fn z_to(u: [f64; 3]) -> Quaternion {
-    // q = (1 + z.u, z x u) normalised; z x u = (-u_y, u_x, 0).
-    let w = 1.0 + u[2];
-    if w < 1e-12 {
-        // u = -z (a hanging arm): half turn about x.
-        return Quaternion {
-            x: 1.0,
-            y: 0.0,
-            z: 0.0,
-            w: 0.0,
-        };
-    }
-    let (x, y) = (-u[1], u[0]);
-    let n = (w * w + x * x + y * y).sqrt();
+/// The shortest rotation taking +z onto `v` (identity for a zero `v`).
+pub(crate) fn z_to(v: &na::Vector3<f64>) -> na::UnitQuaternion<f64> {
+    na::UnitQuaternion::rotation_between(&na::Vector3::z(), v).unwrap_or_else(|| {
+        // v along -z (a hanging arm): no unique shortest rotation; a half
+        // turn about x, written exactly (w = 0, not cos(pi/2)).
+        na::UnitQuaternion::new_unchecked(na::Quaternion::new(0.0, 1.0, 0.0, 0.0))
+    })
+}
+
+/// Foxglove's (x, y, z, w) of a nalgebra unit quaternion.
+fn quaternion(q: &na::UnitQuaternion<f64>) -> Quaternion {
     Quaternion {
-        x: x / n,
-        y: y / n,
-        z: 0.0,
-        w: w / n,
+        x: q.i,
+        y: q.j,
+        z: q.k,
+        w: q.w,
     }
 }
 
@@ -276,10 +268,7 @@ fn floor_cube(frame: &SceneFrame) -> CubePrimitive {
     let length: f64 = frame
         .arm_points_m
         .windows(2)
-        .map(|w| {
-            let d = [w[1][0] - w[0][0], w[1][1] - w[0][1], w[1][2] - w[0][2]];
-            (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
-        })
+        .map(|w| (na::Vector3::from(w[1]) - na::Vector3::from(w[0])).norm())
         .sum();
     let side = FLOOR_MIN_SIDE_M.max(4.0 * length);
     let base = frame.arm_points_m[0];
@@ -304,30 +293,72 @@ fn floor_cube(frame: &SceneFrame) -> CubePrimitive {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::{Rng, SeedableRng};
 
-    fn rotate_z(q: Quaternion) -> [f64; 3] {
-        // Third column of the rotation matrix of q.
-        let Quaternion { x, y, z, w } = q;
-        [
-            2.0 * (x * z + w * y),
-            2.0 * (y * z - w * x),
-            1.0 - 2.0 * (x * x + y * y),
-        ]
+    /// The formula `z_to` had before nalgebra: q = (1 + z.u, z x u)
+    /// normalised, for a unit `u`.
+    fn half_angle_z_to(u: [f64; 3]) -> [f64; 4] {
+        let w = 1.0 + u[2];
+        if w < 1e-12 {
+            return [0.0, 1.0, 0.0, 0.0];
+        }
+        let (x, y) = (-u[1], u[0]);
+        let n = (w * w + x * x + y * y).sqrt();
+        [w / n, x / n, y / n, 0.0]
+    }
+
+    fn check(v: na::Vector3<f64>) {
+        let q = z_to(&v);
+        let u = v.normalize();
+        let r = q * na::Vector3::z();
+        assert!((r - u).norm() < 1e-9, "{v:?} -> {r:?}");
+        if 1.0 + u.z < 1e-6 {
+            // The old formula snapped to a half turn below 1e-12; this
+            // one stays exact, so only the mapping above is compared.
+            return;
+        }
+        let want = half_angle_z_to(u.into());
+        let got = [q.w, q.i, q.j, q.k];
+        for k in 0..4 {
+            assert!(
+                (got[k] - want[k]).abs() < 1e-9,
+                "{v:?}: {got:?} vs {want:?}"
+            );
+        }
     }
 
     #[test]
-    fn z_to_maps_z_onto_direction() {
+    fn z_to_maps_z_onto_direction_as_the_half_angle_formula() {
         for u in [
             [0.0, 0.0, 1.0],
             [0.0, 0.0, -1.0],
+            [0.0, 0.0, -0.25],
             [0.0, 1.0, 0.0],
             [0.6, 0.0, -0.8],
             [0.0, -0.6, -0.8],
+            // Nearly antiparallel: a hanging arm bent by 1 urad.
+            [0.0, 1e-6, -1.0],
         ] {
-            let r = rotate_z(z_to(u));
-            for k in 0..3 {
-                assert!((r[k] - u[k]).abs() < 1e-12, "{u:?} -> {r:?}");
+            check(na::Vector3::from(u));
+        }
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        for _ in 0..1000 {
+            let v = na::Vector3::from_fn(|_, _| rng.gen_range(-1.0..1.0));
+            if v.norm() > 1e-3 {
+                check(v);
             }
         }
+        // The exact half turn for the antiparallel case, as before.
+        let q = z_to(&na::Vector3::new(0.0, 0.0, -2.0));
+        assert_eq!([q.w, q.i, q.j, q.k], [0.0, 1.0, 0.0, 0.0]);
+        assert_eq!(z_to(&na::Vector3::zeros()), na::UnitQuaternion::identity());
+    }
+
+    #[test]
+    fn a_zero_length_segment_is_an_upright_cylinder_of_length_zero() {
+        let c = segment_cylinder([0.1, 0.2, 0.3], [0.1, 0.2, 0.3], 0.01);
+        assert_eq!(c.size.z, 0.0);
+        assert_eq!(c.pose.orientation.w, 1.0);
+        assert_eq!(c.pose.position.to_array(), [0.1, 0.2, 0.3]);
     }
 }

@@ -2,6 +2,7 @@
 //! and a fixed, equal-scale window that holds a whole episode.
 
 use super::{BlockPose, SceneFrame};
+use nalgebra as na;
 use std::ops::Range;
 
 /// The plane of motion a task is seen in, looking along its normal.
@@ -108,39 +109,18 @@ pub(crate) fn fit_window(plane: Plane, frames: &[SceneFrame], plot_px: (u32, u32
 /// corners (a rotated square when it sits flat), in cm.
 pub(crate) fn block_outline(plane: Plane, b: &BlockPose) -> Vec<(f64, f64)> {
     let [w, x, y, z] = b.quat_wxyz;
-    let n = (w * w + x * x + y * y + z * z).sqrt();
-    let (w, x, y, z) = if n > 0.0 {
-        (w / n, x / n, y / n, z / n)
-    } else {
-        (1.0, 0.0, 0.0, 0.0)
-    };
-    let rot = [
-        [
-            1.0 - 2.0 * (y * y + z * z),
-            2.0 * (x * y - w * z),
-            2.0 * (x * z + w * y),
-        ],
-        [
-            2.0 * (x * y + w * z),
-            1.0 - 2.0 * (x * x + z * z),
-            2.0 * (y * z - w * x),
-        ],
-        [
-            2.0 * (x * z - w * y),
-            2.0 * (y * z + w * x),
-            1.0 - 2.0 * (x * x + y * y),
-        ],
-    ];
+    // A zero quaternion (never written by MuJoCo) is drawn unrotated.
+    let rot = na::UnitQuaternion::try_new(na::Quaternion::new(w, x, y, z), 0.0)
+        .unwrap_or_else(na::UnitQuaternion::identity)
+        .to_rotation_matrix();
+    let pos = na::Vector3::from(b.pos_m);
     let h = b.edge_m / 2.0;
     let mut corners = Vec::with_capacity(8);
     for sx in [-h, h] {
         for sy in [-h, h] {
             for sz in [-h, h] {
-                let local = [sx, sy, sz];
-                let world: [f64; 3] = std::array::from_fn(|i| {
-                    b.pos_m[i] + (0..3).map(|j| rot[i][j] * local[j]).sum::<f64>()
-                });
-                corners.push(plane.project(world));
+                let world = pos + rot * na::Vector3::new(sx, sy, sz);
+                corners.push(plane.project(world.into()));
             }
         }
     }
@@ -195,6 +175,49 @@ mod tests {
         let r = 0.5 * 2f64.sqrt();
         for (u, v) in hull {
             assert!(((u * u + v * v).sqrt() - r).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn tilted_block_outline_matches_the_rotation_matrix_formula() {
+        // Unnormalized on purpose: the outline normalizes first.
+        let [w, x, y, z] = [0.9f64, 0.3, -0.2, 0.4];
+        let b = BlockPose {
+            pos_m: [0.1, -0.05, 0.02],
+            quat_wxyz: [3.0 * w, 3.0 * x, 3.0 * y, 3.0 * z],
+            edge_m: 0.03,
+        };
+        let n = (w * w + x * x + y * y + z * z).sqrt();
+        let (w, x, y, z) = (w / n, x / n, y / n, z / n);
+        // Third row (world z) is not needed for the top view.
+        let rot = [
+            [
+                1.0 - 2.0 * (y * y + z * z),
+                2.0 * (x * y - w * z),
+                2.0 * (x * z + w * y),
+            ],
+            [
+                2.0 * (x * y + w * z),
+                1.0 - 2.0 * (x * x + z * z),
+                2.0 * (y * z - w * x),
+            ],
+        ];
+        let h = b.edge_m / 2.0;
+        let mut want = Vec::new();
+        for l in [-h, h].iter().flat_map(|&a| [-h, h].map(|c| (a, c))) {
+            for sz in [-h, h] {
+                let local = [l.0, l.1, sz];
+                let p: [f64; 2] = std::array::from_fn(|i| {
+                    b.pos_m[i] + (0..3).map(|j| rot[i][j] * local[j]).sum::<f64>()
+                });
+                want.push((p[0] * 100.0, p[1] * 100.0));
+            }
+        }
+        let want = convex_hull(want);
+        let got = block_outline(Plane::Xy, &b);
+        assert_eq!(got.len(), want.len(), "{got:?} vs {want:?}");
+        for (g, w) in got.iter().zip(&want) {
+            assert!((g.0 - w.0).abs() < 1e-12 && (g.1 - w.1).abs() < 1e-12);
         }
     }
 

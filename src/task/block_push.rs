@@ -7,6 +7,7 @@ use super::reward::{is_success, push_reward};
 use super::{ArmState, Evaluation, Goal, Task, TaskKind};
 use crate::arm::PlaneFrame;
 use crate::mujoco::{Data, MjError, Model};
+use nalgebra as na;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
@@ -100,14 +101,21 @@ impl BlockPush {
     pub fn block_state(&self, data: &Data) -> BlockState {
         let q = &data.qpos()[self.block_qpos..self.block_qpos + 7];
         let v = &data.qvel()[self.block_dof..self.block_dof + 3];
-        let (w, x, y, z) = (q[3], q[4], q[5], q[6]);
-        let yaw_world = (2.0 * (w * z + x * y)).atan2(1.0 - 2.0 * (y * y + z * z));
         BlockState {
             pos_m: self.frame.to_plane([q[0], q[1], q[2]]),
-            yaw_rad: yaw_world,
+            yaw_rad: yaw_rad([q[3], q[4], q[5], q[6]]),
             vel_m_s: self.frame.vector_to_plane([v[0], v[1], v[2]]),
         }
     }
+}
+
+/// Rotation about world z (roll-pitch-yaw's yaw) of a MuJoCo `(w, x, y, z)`
+/// quaternion, which MuJoCo keeps normalized.
+fn yaw_rad(q_wxyz: [f64; 4]) -> f64 {
+    let [w, x, y, z] = q_wxyz;
+    na::UnitQuaternion::new_unchecked(na::Quaternion::new(w, x, y, z))
+        .euler_angles()
+        .2
 }
 
 impl Task for BlockPush {
@@ -162,6 +170,31 @@ impl Task for BlockPush {
             distance_cm: d_cm,
             success: is_success(d_cm),
             terminated: dist(b.pos_m, [0.0, 0.0]) > BOUNDARY_RADIUS_M,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn yaw_is_the_rotation_about_the_floor_normal() {
+        for yaw in [0.0, 0.3, -1.2, 3.0, -3.1] {
+            let q = [(yaw / 2.0f64).cos(), 0.0, 0.0, (yaw / 2.0f64).sin()];
+            assert!((yaw_rad(q) - yaw).abs() < 1e-12, "{yaw}");
+        }
+        // A tipped block: the same as the ZYX-Euler formula used before
+        // (away from pitch +-90 degrees, where yaw is not defined).
+        for q in [
+            [0.9f64, 0.1, -0.2, 0.37],
+            [0.5, 0.5, 0.5, 0.5],
+            [0.1, 0.6, 0.3, -0.7],
+        ] {
+            let n = q.iter().map(|c| c * c).sum::<f64>().sqrt();
+            let [w, x, y, z] = q.map(|c| c / n);
+            let want = (2.0 * (w * z + x * y)).atan2(1.0 - 2.0 * (y * y + z * z));
+            assert!((yaw_rad([w, x, y, z]) - want).abs() < 1e-12, "{q:?}");
         }
     }
 }
