@@ -88,15 +88,15 @@ impl Learner {
             entries.push(f32_entry(
                 format!("adam.m.{name}"),
                 var.dims(),
-                &self.adam.m[i],
+                &self.adam.state.m[i],
             ));
             entries.push(f32_entry(
                 format!("adam.v.{name}"),
                 var.dims(),
-                &self.adam.v[i],
+                &self.adam.state.v[i],
             ));
         }
-        let step = (self.adam.step as i64).to_le_bytes().to_vec();
+        let step = (self.adam.state.step as i64).to_le_bytes().to_vec();
         entries.push(("adam.step".into(), Dtype::I64, vec![1], step));
         entries.push(f64_entry("obs_rms.mean", &self.obs_rms.mean));
         entries.push(f64_entry("obs_rms.var", &self.obs_rms.var));
@@ -371,13 +371,13 @@ fn decode(
         let dims = var.dims().to_vec();
         let w = read_f32(&st, name, &dims, path)?;
         var.set(&Tensor::from_vec(w, dims.as_slice(), var.device())?)?;
-        learner.adam.m[i] = read_f32(&st, &format!("adam.m.{name}"), &dims, path)?;
-        learner.adam.v[i] = read_f32(&st, &format!("adam.v.{name}"), &dims, path)?;
+        learner.adam.state.m[i] = read_f32(&st, &format!("adam.m.{name}"), &dims, path)?;
+        learner.adam.state.v[i] = read_f32(&st, &format!("adam.v.{name}"), &dims, path)?;
     }
     let step = tensor_bytes(&st, "adam.step", Dtype::I64, &[1], path)?;
     let mut a = [0u8; 8];
     a.copy_from_slice(step);
-    learner.adam.step =
+    learner.adam.state.step =
         u64::try_from(i64::from_le_bytes(a)).map_err(|_| bad(path, "adam.step is negative"))?;
 
     learner.obs_rms.mean = read_f64(&st, "obs_rms.mean", obs_dim, path)?;

@@ -1,7 +1,7 @@
 //! The PPO learner: acting with the Gaussian policy and the clipped-surrogate
 //! update of CleanRL's `ppo_continuous_action.py`.
 
-use super::adam::{clip_grad_norm, Adam};
+use super::adam::{Adam, AdamConfig, AdamState};
 use super::buffer::RolloutBuffer;
 use super::config::PpoConfig;
 use super::normalize::{RewardScaler, RunningMeanStd};
@@ -9,7 +9,8 @@ use super::policy::Policy;
 use super::random::{fill_standard_normal, rng_for, RUN_STREAM};
 use super::threads::{init_threads, run_single};
 use super::PpoError;
-use candle_core::{Device, Tensor, Var};
+use candle_core::{Device, Tensor};
+use candle_nn::Optimizer;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
@@ -107,11 +108,16 @@ impl Learner {
         }
         init_threads();
         let policy = Policy::new(obs_dim, act_dim, config, seed)?;
-        let sizes: Vec<usize> = policy
-            .named_vars()
-            .iter()
-            .map(|(_, v)| v.elem_count())
-            .collect();
+        let vars: Vec<_> = policy.named_vars().into_iter().map(|(_, v)| v).collect();
+        let sizes: Vec<usize> = vars.iter().map(|v| v.elem_count()).collect();
+        let adam = Adam::new(
+            vars,
+            AdamConfig {
+                learning_rate: config.learning_rate,
+                eps: config.adam_eps,
+                max_grad_norm: Some(config.max_grad_norm),
+            },
+        )?;
         let mut widths = vec![obs_dim, act_dim];
         widths.extend(&config.actor_hidden);
         widths.extend(&config.critic_hidden);
@@ -119,7 +125,7 @@ impl Learner {
         let widest_product = sizes.iter().copied().max().unwrap_or(0);
         Ok(Learner {
             config: config.clone(),
-            adam: Adam::new(&sizes, config.adam_eps),
+            adam,
             obs_rms: RunningMeanStd::new(obs_dim),
             reward_scaler: RewardScaler::new(config.gamma, config.reward_clip),
             rng: rng_for(seed, RUN_STREAM),
@@ -161,8 +167,8 @@ impl Learner {
     }
 
     /// Adam state.
-    pub fn adam(&self) -> &Adam {
-        &self.adam
+    pub fn adam(&self) -> &AdamState {
+        self.adam.state()
     }
 
     /// Rows in `xs` of width `dim`, or a length error.
@@ -313,12 +319,6 @@ impl Learner {
             values: Tensor::from_slice(&buffer.values, b, &dev)?,
             advantages: &buffer.advantages,
         };
-        let vars: Vec<Var> = self
-            .policy
-            .named_vars()
-            .into_iter()
-            .map(|(_, v)| v)
-            .collect();
         let mut perm: Vec<u32> = (0..b as u32).collect();
         let mut sums = Sums::default();
         let mut epochs = 0;
@@ -327,7 +327,7 @@ impl Learner {
             perm.shuffle(&mut self.rng);
             let mut last_kl = 0.0;
             for idx in perm.chunks(mb) {
-                last_kl = self.minibatch_step(&data, idx, &vars, lr, &mut sums)?;
+                last_kl = self.minibatch_step(&data, idx, lr, &mut sums)?;
             }
             if self.config.target_kl.is_some_and(|t| last_kl > t) {
                 break;
@@ -354,7 +354,6 @@ impl Learner {
         &mut self,
         data: &Batch,
         idx: &[u32],
-        vars: &[Var],
         lr: f64,
         sums: &mut Sums,
     ) -> Result<f64, PpoError> {
@@ -402,17 +401,13 @@ impl Learner {
             ((&pg_loss + v_loss.affine(c.vf_coef, 0.0)?)? - entropy.affine(c.ent_coef, 0.0)?)?;
 
         let grads = loss.backward()?;
-        let mut flat = Vec::with_capacity(vars.len());
-        for v in vars {
-            flat.push(match grads.get(v.as_tensor()) {
-                Some(g) => g.flatten_all()?.to_vec1::<f32>()?,
-                None => vec![0.0; v.elem_count()],
-            });
-        }
+        self.adam.set_learning_rate(lr);
+        // Clips to `max_grad_norm`, then steps.
+        self.adam.step(&grads)?;
         drop(grads);
-        let grad_norm = clip_grad_norm(&mut flat, c.max_grad_norm);
 
-        // Diagnostics, from the pre-step policy as in CleanRL.
+        // Diagnostics, from the pre-step policy as in CleanRL (the tensors
+        // were computed before the step).
         let log_ratios = log_ratio.to_vec1::<f32>()?;
         let (mut kl, mut clipped) = (0.0f64, 0usize);
         for &l in &log_ratios {
@@ -429,9 +424,7 @@ impl Learner {
         sums.entropy += entropy.to_scalar::<f32>()? as f64;
         sums.approx_kl += approx_kl;
         sums.clip_frac += clipped as f64 / m as f64;
-        sums.grad_norm += grad_norm;
-
-        self.adam.step(vars, &flat, lr)?;
+        sums.grad_norm += self.adam.grad_norm();
         Ok(approx_kl)
     }
 }

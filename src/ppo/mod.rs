@@ -39,7 +39,7 @@ mod threads;
 #[cfg(test)]
 mod smoke;
 
-pub use adam::{clip_grad_norm, Adam};
+pub use adam::{clip_grad_norm, Adam, AdamConfig, AdamState};
 pub use buffer::RolloutBuffer;
 pub use checkpoint::{read_info, CheckpointInfo, CheckpointMeta};
 pub use config::PpoConfig;
@@ -47,7 +47,7 @@ pub use fused::{bias_add, bias_tanh};
 pub use init::orthogonal;
 pub use learner::{ActOutput, Learner, UpdateStats};
 pub use normalize::{RewardScaler, RunningMeanStd};
-pub use policy::{Linear, Mlp, Policy};
+pub use policy::{Mlp, Policy};
 pub use tanh::{exp_f32, fast_tanh, tanh_f32};
 pub use threads::init_threads;
 

@@ -252,6 +252,33 @@ fn checkpoint_is_plain_safetensors_and_checks_shapes() -> Result<(), Box<dyn std
 
     let bytes = std::fs::read(&path)?;
     let st = safetensors::SafeTensors::deserialize(&bytes)?;
+    // Every tensor name of the format, unchanged since v1.
+    let mut names = st.names();
+    names.sort();
+    let params = [
+        "actor.0.bias",
+        "actor.0.weight",
+        "actor.2.bias",
+        "actor.2.weight",
+        "critic.0.bias",
+        "critic.0.weight",
+        "critic.2.bias",
+        "critic.2.weight",
+        "log_std",
+    ];
+    let mut want: Vec<String> = params.iter().map(|p| p.to_string()).collect();
+    for p in params {
+        want.push(format!("adam.m.{p}"));
+        want.push(format!("adam.v.{p}"));
+    }
+    want.extend(
+        ["adam.step", "obs_rms.count", "obs_rms.mean", "obs_rms.var"]
+            .into_iter()
+            .chain(["ret_rms.count", "ret_rms.mean", "ret_rms.var"])
+            .map(String::from),
+    );
+    want.sort();
+    assert_eq!(names, want.iter().collect::<Vec<_>>());
     let view = |n: &str| st.tensor(n);
     assert_eq!(view("actor.0.weight")?.shape(), &[8, 5]);
     assert_eq!(view("actor.2.weight")?.shape(), &[3, 8]);
