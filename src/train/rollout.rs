@@ -84,7 +84,8 @@ thread_local! {
 fn yield_to_learner() {
     YIELDS_TO_LEARNER.with(|done| {
         if !done.get() {
-            let _ = thread_priority::set_current_thread_priority(thread_priority::ThreadPriority::Min);
+            let _ =
+                thread_priority::set_current_thread_priority(thread_priority::ThreadPriority::Min);
             done.set(true);
         }
     });
