@@ -27,6 +27,9 @@ pub enum Error {
     /// The run folder is in use by another process (or its lock is bad).
     #[error(transparent)]
     Lock(#[from] crate::run::LockError),
+    /// A sweep's plan, run folder or SLURM command failed.
+    #[error(transparent)]
+    Sweep(#[from] crate::sweep::SweepError),
     /// A file or folder could not be read or written.
     #[error("cannot {action} {}: {source}", path.display())]
     Io {
@@ -54,6 +57,7 @@ impl Error {
             | Error::Lock(_)
             | Error::Usage(_)
             | Error::Io { .. } => 2,
+            Error::Sweep(e) => e.exit_code(),
             Error::Interrupted(_) => 130,
             Error::Mujoco(_) | Error::Ppo(_) | Error::Record(_) => 1,
         }

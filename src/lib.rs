@@ -16,6 +16,7 @@ pub mod mujoco;
 pub mod ppo;
 pub mod record;
 pub mod run;
+pub mod sweep;
 pub mod task;
 pub mod train;
 

@@ -4,7 +4,6 @@
 use clap::{Parser, Subcommand};
 use complexity_curriculum::arm::MAX_SEGMENTS;
 use complexity_curriculum::commands::bench_env::bench_env;
-use complexity_curriculum::commands::compare::compare;
 use complexity_curriculum::commands::export::{export, random_actor, Actor};
 use complexity_curriculum::commands::fidelity::{run_fidelity, FidelityMode};
 use complexity_curriculum::commands::mjcf::{write_mjcf, COMMITTED_SEGMENTS};
@@ -27,9 +26,12 @@ use std::sync::Arc;
 /// (`eval ... | head -1`): `println!` panics on a broken pipe.
 macro_rules! out {
     ($($arg:tt)*) => {
-        print_line(format_args!($($arg)*))
+        $crate::print_line(format_args!($($arg)*))
     };
 }
+
+#[path = "cli/sweep.rs"]
+mod sweep_cli;
 
 fn print_line(args: std::fmt::Arguments) {
     let mut stdout = std::io::stdout().lock();
@@ -135,26 +137,14 @@ enum Command {
         #[arg(long, value_enum)]
         task: TaskKind,
     },
-    /// Curriculum vs constant top-N training, same seeds, side by side.
-    Compare {
-        /// Task.
-        #[arg(long, value_enum)]
-        task: TaskKind,
-        /// Seeds per arm (0..seeds).
-        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=100))]
-        seeds: u64,
-        /// Env steps per run.
-        #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
-        steps: u64,
-        /// Evaluation episodes at the top N.
-        #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..=10_000))]
-        episodes: u64,
-        /// Config file merged over the task's defaults.
-        #[arg(long)]
-        config: Option<PathBuf>,
-        /// Output folder (default runs/compare-<task>-<UTC timestamp>).
-        #[arg(long)]
-        out: Option<PathBuf>,
+    /// Arms side by side (curriculum vs constant top N, same seeds): a
+    /// sweep planned and run on this machine, or --from a sweep folder.
+    Compare(sweep_cli::CompareArgs),
+    /// Sweeps as a folder with a plan, run one entry at a time, locally or
+    /// as a SLURM job array.
+    Sweep {
+        #[command(subcommand)]
+        command: sweep_cli::SweepCommand,
     },
     /// Record rollouts as MCAP (open in Foxglove: 3D panel, topic /scene).
     Export {
@@ -434,33 +424,8 @@ fn run(cli: Cli) -> Result<()> {
             out!("{}", task.layout().markdown_table().trim_end());
             Ok(())
         }
-        Command::Compare {
-            task,
-            seeds,
-            steps,
-            episodes,
-            config,
-            out,
-        } => {
-            let cfg = load_config(task, config.as_ref())?;
-            let out = out.unwrap_or_else(|| {
-                PathBuf::from("runs").join(format!("compare-{}-{}", task.name(), utc_timestamp()))
-            });
-            let interrupt = Arc::new(AtomicBool::new(false));
-            let flag = interrupt.clone();
-            let _ = ctrlc::set_handler(move || {
-                if flag.swap(true, Ordering::SeqCst) {
-                    std::process::exit(130);
-                }
-                eprintln!("\nCtrl-C: finishing the current update and stopping");
-            });
-            compare(&cfg, seeds, steps, &out, episodes as usize, interrupt)?;
-            let md = std::fs::read_to_string(out.join("compare.md"))
-                .map_err(|e| Error::io("read", out.join("compare.md"), e))?;
-            out!("{md}");
-            out!("wrote {}", out.display());
-            Ok(())
-        }
+        Command::Compare(args) => sweep_cli::run_compare(args),
+        Command::Sweep { command } => sweep_cli::run_sweep(command),
         Command::Export {
             run,
             checkpoint,

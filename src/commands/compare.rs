@@ -1,17 +1,20 @@
-//! `compare`: the default curriculum against constant top-N training, same
-//! seeds, side by side; time and steps to 90% of the best return, final
-//! success at the top N, and a cross-fidelity matrix.
+//! `compare`: the arms of a sweep side by side (by default the curriculum
+//! against constant top-N training, same seeds); time and steps to 90% of
+//! the best return, final success at the top N, and a cross-fidelity matrix.
+//! Built from a sweep folder's finished runs (`compare --from DIR`);
+//! `compare` itself is a plan run locally.
 
+use super::sweep::{plan_sweep, run_local, LocalOptions};
 use crate::config::Config;
 use crate::error::{Error, Result};
-use crate::eval::{evaluate, load_policy};
 use crate::fsutil;
-use crate::run::{read_metrics, MetricsRow, RunDir};
-use crate::train::{train, TrainOptions};
+use crate::run::{read_metrics, MetricsRow};
+use crate::sweep::arms::top_n;
+use crate::sweep::plan::PlanRequest;
+use crate::sweep::{run_state, Plan, RunState, PLAN_FILE};
+use crate::task::TaskKind;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
-use std::sync::Arc;
 
 /// Segment counts of the cross-fidelity matrix.
 pub const CROSS_SEGMENTS: [usize; 5] = [2, 5, 10, 15, 20];
@@ -21,7 +24,7 @@ pub const SMOOTH_UPDATES: usize = 5;
 /// One trained run of the comparison.
 #[derive(Debug, Clone, Serialize)]
 pub struct ArmResult {
-    /// "curriculum" or "baseline".
+    /// The arm, with its grid values if any ("curriculum", "constant").
     pub arm: String,
     /// Seed.
     pub seed: u64,
@@ -100,85 +103,93 @@ fn fmt_opt(x: Option<f64>) -> String {
     x.map_or("not reached".into(), |v| format!("{v:.0}"))
 }
 
-/// Runs the comparison into `out` and returns every run's result.
+/// What `compare` asks for: a plan of the default arms over seeds 0..seeds.
+#[derive(Debug, Clone)]
+pub struct CompareRequest {
+    /// Seeds per arm.
+    pub seeds: u64,
+    /// Env steps per run.
+    pub steps: u64,
+    /// Evaluation episodes at the top N.
+    pub episodes: usize,
+    /// Runs trained at once.
+    pub jobs: usize,
+}
+
+/// `compare`: a plan of the curriculum and constant arms (added to the
+/// folder's plan when there is one, so more seeds later train only the new
+/// ones), run on this machine with `sweep local`, then [`compare_from`].
+/// `base` is the config file's content (empty for the task's defaults).
 pub fn compare(
-    base: &Config,
-    seeds: u64,
-    steps: u64,
+    task: TaskKind,
+    base: serde_yaml::Mapping,
+    request: &CompareRequest,
     out: &Path,
-    episodes: usize,
-    interrupt: Arc<AtomicBool>,
-) -> Result<Vec<ArmResult>> {
-    let top_n = *base
-        .curriculum
-        .stages
-        .last()
-        .ok_or_else(|| Error::Usage("the curriculum has no stage".into()))?;
-    fsutil::create_dir_all(out)?;
+    local: &LocalOptions,
+) -> Result<CompareReport> {
+    let plan_request = PlanRequest {
+        task,
+        arms: ["curriculum", "constant"].map(String::from).to_vec(),
+        seeds: request.seeds,
+        steps: request.steps,
+        eval_episodes: request.episodes,
+        grid: Vec::new(),
+        config: base,
+    };
+    plan_sweep(&plan_request, out)?;
+    run_local(out, request.jobs, local)?;
+    compare_from(out)
+}
+
+/// What [`compare_from`] built.
+#[derive(Debug, Clone)]
+pub struct CompareReport {
+    /// Every finished run's result, in plan order.
+    pub results: Vec<ArmResult>,
+    /// Entries not finished yet (left out of the tables).
+    pub unfinished: Vec<String>,
+    /// `compare.md`.
+    pub markdown: PathBuf,
+}
+
+/// Builds `compare.md`, `compare.csv` and the figures in the sweep folder
+/// `dir` from its finished runs (training and evaluation are read from the
+/// run folders, nothing is recomputed).
+pub fn compare_from(dir: &Path) -> Result<CompareReport> {
+    let plan = Plan::load(dir)?;
+    let plan_path = dir.join(PLAN_FILE);
+    let base = plan.shared_config(&plan_path)?;
+    let top_n = top_n(&base);
     let mut results = Vec::new();
     let mut all_rows: Vec<(String, u64, Vec<MetricsRow>)> = Vec::new();
-    for seed in 0..seeds {
-        for arm in ["curriculum", "baseline"] {
-            let mut c = base.clone();
-            c.train.seed = seed;
-            c.train.total_steps = steps;
-            c.curriculum.enabled = arm == "curriculum";
-            c.train.segments = top_n;
-            let dir = out.join(format!("{arm}-seed{seed}"));
-            let run = RunDir::create(&dir)?;
-            eprintln!(
-                "compare: training {arm} seed {seed} ({steps} steps) into {}",
-                dir.display()
-            );
-            let opts = TrainOptions {
-                resume: false,
-                progress: true,
-                interrupt: interrupt.clone(),
-            };
-            let summary = train(&c, &run, &opts)?;
-            if summary.interrupted {
-                return Err(Error::Interrupted(format!(
-                    "compare stopped during {}",
-                    dir.display()
-                )));
-            }
-            let mut policy = load_policy(&dir, None)?;
-            let eval_seed = 10_000 + seed;
-            let top = evaluate(
-                &c,
-                &mut policy.learner,
-                top_n,
-                episodes,
-                eval_seed,
-                c.train.env_threads,
-                true,
-            )?;
-            let mut cross = Vec::new();
-            for &n in &CROSS_SEGMENTS {
-                let r = evaluate(
-                    &c,
-                    &mut policy.learner,
-                    n,
-                    episodes.min(50),
-                    eval_seed,
-                    c.train.env_threads,
-                    true,
-                )?;
-                cross.push(r.success_rate);
-            }
-            all_rows.push((arm.into(), seed, read_metrics(&run.metrics_path())?));
-            results.push(ArmResult {
-                arm: arm.into(),
-                seed,
-                wall_s: summary.wall_s,
-                wall_to_90_s: None,
-                steps_to_90: None,
-                final_success_top_n: top.success_rate,
-                final_return_top_n: top.mean_return,
-                cross_success: cross,
-                run: dir,
-            });
-        }
+    let mut unfinished = Vec::new();
+    for entry in &plan.entries {
+        let root = plan.run_dir(dir, entry);
+        let RunState::Finished(done) = run_state(&root)? else {
+            unfinished.push(entry.describe());
+            continue;
+        };
+        let rows = read_metrics(&root.join("metrics.csv"))?;
+        all_rows.push((entry.group(), entry.seed, rows));
+        results.push(ArmResult {
+            arm: entry.group(),
+            seed: entry.seed,
+            wall_s: done.wall_s,
+            wall_to_90_s: None,
+            steps_to_90: None,
+            final_success_top_n: done.eval.success_top_n,
+            final_return_top_n: done.eval.return_top_n,
+            cross_success: done.eval.cross_success.iter().map(|c| c.1).collect(),
+            run: root,
+        });
+    }
+    if results.is_empty() {
+        return Err(Error::Usage(format!(
+            "{}: no finished run yet ({} entries; `sweep status {}` shows where they stand)",
+            dir.display(),
+            plan.entries.len(),
+            dir.display()
+        )));
     }
     let smooth: Vec<_> = all_rows.iter().map(|(_, _, rows)| smoothed(rows)).collect();
     let norm = Normalizer::of(&smooth);
@@ -188,15 +199,22 @@ pub fn compare(
             res.steps_to_90 = Some(step);
         }
     }
-    write_tables(base, top_n, &results, &norm, out)?;
-    super::compare_plot::draw_compare(&all_rows, &smooth, &norm, base.task.name(), out)?;
-    Ok(results)
+    let groups = plan.groups();
+    write_tables(&base, top_n, &groups, &results, &unfinished, &norm, dir)?;
+    super::compare_plot::draw_compare(&groups, &all_rows, &smooth, &norm, base.task.name(), dir)?;
+    Ok(CompareReport {
+        results,
+        unfinished,
+        markdown: dir.join("compare.md"),
+    })
 }
 
 fn write_tables(
     base: &Config,
     top_n: usize,
+    groups: &[String],
     results: &[ArmResult],
+    unfinished: &[String],
     norm: &Normalizer,
     out: &Path,
 ) -> Result<()> {
@@ -226,7 +244,7 @@ fn write_tables(
     fsutil::write_atomic(&out.join("compare.csv"), csv.as_bytes())?;
 
     let mut md = format!(
-        "# {}: curriculum {:?} vs constant N = {}\n\nReturn normalized from {:.1} (mean first smoothed return) to {:.1} (best smoothed return of any run); smoothing over {} updates.\n\n| arm | seed | wall (s) | wall to 90% (s) | steps to 90% | success at N={} | return at N={} |\n|---|---|---|---|---|---|---|\n",
+        "# {}: curriculum {:?}, constant N = {}\n\nReturn normalized from {:.1} (mean first smoothed return) to {:.1} (best smoothed return of any run); smoothing over {} updates.\n\n| arm | seed | wall (s) | wall to 90% (s) | steps to 90% | success at N={} | return at N={} |\n|---|---|---|---|---|---|---|\n",
         base.task, base.curriculum.stages, top_n, norm.start, norm.best, SMOOTH_UPDATES, top_n, top_n
     );
     for r in results {
@@ -244,8 +262,8 @@ fn write_tables(
     }
     md.push_str("\n| arm | wall to 90% (s), mean ± sd | steps to 90% | success at top N, mean ± sd |\n|---|---|---|---|\n");
     let mut summary = Vec::new();
-    for arm in ["curriculum", "baseline"] {
-        let rs: Vec<&ArmResult> = results.iter().filter(|r| r.arm == arm).collect();
+    for arm in groups {
+        let rs: Vec<&ArmResult> = results.iter().filter(|r| &r.arm == arm).collect();
         let walls: Vec<f64> = rs.iter().filter_map(|r| r.wall_to_90_s).collect();
         let steps: Vec<f64> = rs
             .iter()
@@ -274,12 +292,13 @@ fn write_tables(
             100.0 * cm,
             100.0 * cs
         ));
-        summary.push((wm, walls.len() == rs.len(), cm));
+        summary.push((arm.as_str(), (wm, walls.len() == rs.len(), cm)));
     }
-    if let [(cw, call, cs), (bw, ball, bs)] = summary[..] {
+    let find = |name: &str| summary.iter().find(|(g, _)| *g == name).map(|s| s.1);
+    if let (Some((cw, call, cs)), Some((bw, ball, bs))) = (find("curriculum"), find("constant")) {
         if call && ball && bw > 0.0 {
             md.push_str(&format!(
-                "\nWall time to 90%: curriculum / baseline = {:.2}. Final success at N={top_n}: curriculum {:.0}% vs baseline {:.0}% ({:+.0} points).\n",
+                "\nWall time to 90%: curriculum / constant = {:.2}. Final success at N={top_n}: curriculum {:.0}% vs constant {:.0}% ({:+.0} points).\n",
                 cw / bw,
                 100.0 * cs,
                 100.0 * bs,
@@ -306,5 +325,11 @@ fn write_tables(
     md.push_str(
         "\nFigures: `return_vs_steps.png`, `return_vs_wall.png`, `segments_vs_steps.png`.\n",
     );
+    if !unfinished.is_empty() {
+        md.push_str(&format!(
+            "\nNot finished yet, left out: {}.\n",
+            unfinished.join("; ")
+        ));
+    }
     fsutil::write_atomic(&out.join("compare.md"), md.as_bytes())
 }

@@ -9,15 +9,22 @@ use crate::run::MetricsRow;
 use plotters::prelude::*;
 use std::path::Path;
 
-const CURRICULUM: RGBColor = RGBColor(31, 119, 180);
-const BASELINE: RGBColor = RGBColor(255, 127, 14);
+/// matplotlib's tab10, in the plan's group order (curriculum blue,
+/// constant orange).
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+];
 
-fn colour(arm: &str) -> RGBColor {
-    if arm == "curriculum" {
-        CURRICULUM
-    } else {
-        BASELINE
-    }
+fn colour(group: &str, groups: &[String]) -> RGBColor {
+    let i = groups.iter().position(|g| g == group).unwrap_or(0);
+    PALETTE[i % PALETTE.len()]
 }
 
 /// A labelled, coloured polyline.
@@ -95,8 +102,10 @@ fn figure(
     })
 }
 
-/// Draws the three comparison figures into `out`.
+/// Draws the three comparison figures into `out`; `runs` are (group, seed,
+/// metrics), coloured by the group's place in `groups`.
 pub fn draw_compare(
+    groups: &[String],
     runs: &[(String, u64, Vec<MetricsRow>)],
     smooth: &[Vec<(u64, f64, f64)>],
     norm: &Normalizer,
@@ -110,7 +119,7 @@ pub fn draw_compare(
         .map(|((arm, _, _), s)| {
             (
                 label(arm),
-                colour(arm),
+                colour(arm, groups),
                 s.iter().map(|p| (p.0 as f64, norm.apply(p.2))).collect(),
             )
         })
@@ -121,7 +130,7 @@ pub fn draw_compare(
         .map(|((arm, _, _), s)| {
             (
                 label(arm),
-                colour(arm),
+                colour(arm, groups),
                 s.iter().map(|p| (p.1, norm.apply(p.2))).collect(),
             )
         })
@@ -131,7 +140,7 @@ pub fn draw_compare(
         .map(|(arm, _, rows)| {
             (
                 label(arm),
-                colour(arm),
+                colour(arm, groups),
                 rows.iter()
                     .map(|r| (r.step as f64, r.segments as f64))
                     .collect(),

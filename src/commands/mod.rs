@@ -7,6 +7,7 @@ pub mod export;
 pub mod fidelity;
 pub mod mjcf;
 pub mod reachable;
+pub mod sweep;
 pub mod timestamp;
 
 /// A bar over `len` items named `what` ("episodes"), with rate and ETA, for

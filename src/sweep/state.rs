@@ -1,0 +1,90 @@
+//! Where a plan entry's run folder stands, read from the folder alone.
+//!
+//! The one rule for "finished": the folder holds `done.json`, which
+//! `sweep run` writes atomically after the final checkpoint and the
+//! evaluation. A folder with checkpoints but no `done.json` is an
+//! interrupted run that `sweep run` resumes from its newest checkpoint.
+
+use crate::error::{Error, Result};
+use crate::fsutil;
+use crate::ppo::read_info;
+use crate::run::RunDir;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The marker of a finished run.
+pub const DONE_FILE: &str = "done.json";
+
+/// The evaluation of a finished run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EntryEval {
+    /// The N every arm is judged at (the curriculum's top stage).
+    pub top_n: usize,
+    /// Episodes at the top N.
+    pub episodes: usize,
+    /// Seed of the evaluation episodes.
+    pub seed: u64,
+    /// Deterministic success at the top N (0..1).
+    pub success_top_n: f64,
+    /// Mean return at the top N.
+    pub return_top_n: f64,
+    /// Success at each N of the cross-fidelity matrix: (N, success).
+    pub cross_success: Vec<(usize, f64)>,
+}
+
+/// What `done.json` records.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DoneRecord {
+    /// Env steps trained.
+    pub steps: u64,
+    /// Updates.
+    pub updates: u64,
+    /// Wall time of the training, resumes included, s.
+    pub wall_s: f64,
+    /// The evaluation after training.
+    pub eval: EntryEval,
+}
+
+/// Where a run folder stands.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunState {
+    /// No run folder (or an empty one).
+    Missing,
+    /// Started, not finished: the newest checkpoint's step (0 without one).
+    Partial {
+        /// Env steps of the newest checkpoint.
+        step: u64,
+    },
+    /// Finished.
+    Finished(DoneRecord),
+}
+
+/// Reads the state of the run folder `root`.
+pub fn run_state(root: &Path) -> Result<RunState> {
+    let done = root.join(DONE_FILE);
+    if done.is_file() {
+        let text = std::fs::read_to_string(&done).map_err(|e| Error::io("read", &done, e))?;
+        let record = serde_json::from_str(&text).map_err(|e| {
+            Error::Usage(format!(
+                "{} is unreadable ({e}); remove it to rerun the evaluation",
+                done.display()
+            ))
+        })?;
+        return Ok(RunState::Finished(record));
+    }
+    if !root.join("config.yaml").is_file() {
+        return Ok(RunState::Missing);
+    }
+    let run = RunDir::open(root)?;
+    let step = match run.latest_checkpoint()? {
+        Some(p) => read_info(&p)?.meta.step,
+        None => 0,
+    };
+    Ok(RunState::Partial { step })
+}
+
+/// Writes `done.json` atomically: from now on the run counts as finished.
+pub fn write_done(root: &Path, record: &DoneRecord) -> Result<()> {
+    let text = serde_json::to_string_pretty(record).map_err(|e| Error::Usage(e.to_string()))?;
+    fsutil::write_atomic(&root.join(DONE_FILE), text.as_bytes())
+}
