@@ -1,21 +1,31 @@
 #!/usr/bin/env bash
 # Stops the one-node SLURM cluster scripts/slurm-up.sh started: exactly the
-# pids it recorded in STATE/pids (default /tmp/cc-slurm, or $1), nothing else.
+# processes it recorded in STATE/pids (default /tmp/cc-slurm, or $1), each
+# only while its pid still runs the program recorded with it; nothing else.
 set -uo pipefail
 state="${1:-/tmp/cc-slurm}"
 [ -s "$state/pids" ] || { echo "slurm-down: no cluster recorded in $state"; exit 0; }
 sudo_cmd=""
 [ "$(id -u)" -eq 0 ] || sudo_cmd="sudo"
-pids=$(tac "$state/pids")
-for pid in $pids; do
-  kill -0 "$pid" 2>/dev/null && $sudo_cmd kill -TERM "$pid"
+ours() { [ "$(cat "/proc/$1/comm" 2>/dev/null)" = "$2" ]; }
+# slurmd, slurmctld, then munged: the reverse of the start order.
+mapfile -t lines < <(tac "$state/pids")
+for line in "${lines[@]}"; do
+  read -r pid name <<<"$line"
+  ours "$pid" "$name" && $sudo_cmd kill -TERM "$pid"
 done
 for _ in $(seq 100); do
-  alive=""
-  for pid in $pids; do kill -0 "$pid" 2>/dev/null && alive="$alive $pid"; done
-  [ -z "$alive" ] && break
+  alive=0
+  for line in "${lines[@]}"; do
+    read -r pid name <<<"$line"
+    ours "$pid" "$name" && alive=1
+  done
+  [ "$alive" -eq 0 ] && break
   sleep 0.1
 done
-for pid in $alive; do $sudo_cmd kill -KILL "$pid" 2>/dev/null; done
+for line in "${lines[@]}"; do
+  read -r pid name <<<"$line"
+  ours "$pid" "$name" && $sudo_cmd kill -KILL "$pid"
+done
 rm -f "$state/pids"
-echo "slurm-down: stopped $(echo $pids)"
+echo "slurm-down: stopped $(printf '%s ' "${lines[@]}")"
