@@ -110,6 +110,9 @@ impl GridAxis {
             format!("--grid {text}: expected FIELD=v1,v2 (e.g. ppo.learning_rate=3e-4,1e-3)")
         })?;
         let field = field.trim();
+        if matches!(field, "train.seed" | "train.total_steps") {
+            return Err(format!("--grid {text}: {field} is set by --seeds and --steps"));
+        }
         check_field(task, field).map_err(|e| format!("--grid {text}: {e}"))?;
         let mut parsed = Vec::new();
         for v in split_values(values) {

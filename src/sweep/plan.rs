@@ -118,7 +118,7 @@ impl Plan {
         for a in &request.arms {
             if arms::arm(a).is_none() {
                 return Err(usage(format!(
-                    "--arms: unknown arm {a:?} (allowed: {})",
+                    "--arms: unknown arm {a} (allowed: {})",
                     arms::names()
                 )));
             }
@@ -148,7 +148,8 @@ impl Plan {
             config: request.config.clone(),
             entries: Vec::new(),
         };
-        let shared = plan.shared_config(path)?;
+        let text = serde_yaml::to_string(&plan.config).unwrap_or_default();
+        let shared = Config::from_yaml_over_defaults(plan.task, &text, "file given with --config")?;
         for seed in 0..request.seeds {
             for combo in grid::combinations(&request.grid) {
                 for name in &request.arms {
