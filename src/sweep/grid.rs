@@ -111,7 +111,9 @@ impl GridAxis {
         })?;
         let field = field.trim();
         if matches!(field, "train.seed" | "train.total_steps") {
-            return Err(format!("--grid {text}: {field} is set by --seeds and --steps"));
+            return Err(format!(
+                "--grid {text}: {field} is set by --seeds and --steps"
+            ));
         }
         check_field(task, field).map_err(|e| format!("--grid {text}: {e}"))?;
         let mut parsed = Vec::new();
