@@ -1,8 +1,9 @@
-//! The `sweep` subcommands and `compare`'s arguments: parsing and printing
-//! only; the work is in `complexity_curriculum::commands::{sweep, compare}`.
+//! `sweep` and `compare`: calling the library and printing only; the work
+//! is in `complexity_curriculum::commands::{sweep, compare}`.
 
-use clap::{Args, Subcommand};
 use complexity_curriculum::commands::compare::{compare, compare_from, CompareRequest};
+use complexity_curriculum::commands::interrupt::interrupt_on_ctrl_c;
+use complexity_curriculum::commands::sweep::cli::{CompareArgs, SweepCommand};
 use complexity_curriculum::commands::sweep::{
     plan_sweep, run_entry, run_local, sweep_status, write_sbatch, EntryOutcome, LocalOptions,
     RunEntryOptions, StatusKind,
@@ -11,129 +12,14 @@ use complexity_curriculum::sweep::arms::names as arm_names;
 use complexity_curriculum::sweep::plan::PlanRequest;
 use complexity_curriculum::sweep::slurm::SbatchOptions;
 use complexity_curriculum::sweep::{GridAxis, Plan};
-use complexity_curriculum::task::TaskKind;
 use complexity_curriculum::{Error, Result};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
-
-/// `sweep ...`.
-#[derive(Subcommand)]
-pub enum SweepCommand {
-    /// Write DIR/plan.yaml: every run's arm, seed, config overrides and run
-    /// folder (adds the missing entries to an existing plan).
-    Plan {
-        /// Task.
-        #[arg(long, value_enum)]
-        task: TaskKind,
-        /// Arms, comma-separated (curriculum, constant).
-        #[arg(long, value_delimiter = ',', default_value = "curriculum,constant")]
-        arms: Vec<String>,
-        /// Seeds per arm (0..seeds).
-        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=1000))]
-        seeds: u64,
-        /// Env steps per run.
-        #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
-        steps: u64,
-        /// A config field and its values, FIELD=v1,v2 (repeatable; every
-        /// combination is planned), e.g. ppo.learning_rate=3e-4,1e-3.
-        #[arg(long)]
-        grid: Vec<String>,
-        /// Evaluation episodes at the top N after training.
-        #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..=10_000))]
-        episodes: u64,
-        /// Config file merged over the task's defaults for every run.
-        #[arg(long)]
-        config: Option<PathBuf>,
-        /// The sweep folder.
-        #[arg(long)]
-        out: PathBuf,
-    },
-    /// Run plan entry I: skipped when finished, resumed when interrupted.
-    Run {
-        /// The sweep folder.
-        dir: PathBuf,
-        /// Plan entry (SLURM_ARRAY_TASK_ID under SLURM).
-        #[arg(long)]
-        index: usize,
-    },
-    /// Run the plan's unfinished entries on this machine, J at a time.
-    Local {
-        /// The sweep folder.
-        dir: PathBuf,
-        /// Runs at once.
-        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=256))]
-        jobs: u64,
-    },
-    /// Write DIR/sweep.sbatch, a SLURM array job over the plan; --submit
-    /// submits its unfinished entries.
-    Slurm {
-        /// The sweep folder.
-        dir: PathBuf,
-        /// SLURM partition.
-        #[arg(long)]
-        partition: Option<String>,
-        /// Time limit per task (MINUTES, HH:MM:SS or D-HH:MM:SS).
-        #[arg(long)]
-        time: Option<String>,
-        /// CPUs per task (default: the plan's train.env_threads).
-        #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
-        cpus: Option<u64>,
-        /// Tasks running at once.
-        #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100_000))]
-        max_parallel: Option<u64>,
-        /// Submit with sbatch and print the job id.
-        #[arg(long)]
-        submit: bool,
-    },
-    /// Finished / running / queued / interrupted / missing runs of a sweep.
-    Status {
-        /// The sweep folder.
-        dir: PathBuf,
-    },
-}
-
-/// `compare`'s arguments.
-#[derive(Args)]
-pub struct CompareArgs {
-    /// Task.
-    #[arg(long, value_enum, required_unless_present = "from")]
-    task: Option<TaskKind>,
-    /// Seeds per arm (0..seeds); a rerun with more trains only the new ones.
-    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=100))]
-    seeds: u64,
-    /// Env steps per run.
-    #[arg(long, required_unless_present = "from", value_parser = clap::value_parser!(u64).range(1..))]
-    steps: Option<u64>,
-    /// Evaluation episodes at the top N.
-    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..=10_000))]
-    episodes: u64,
-    /// Config file merged over the task's defaults.
-    #[arg(long)]
-    config: Option<PathBuf>,
-    /// Output (sweep) folder (default runs/compare-<task>-<UTC timestamp>).
-    #[arg(long)]
-    out: Option<PathBuf>,
-    /// Runs trained at once.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=256))]
-    jobs: u64,
-    /// Build the tables and figures from the finished runs of this sweep
-    /// folder instead (nothing is trained).
-    #[arg(long, conflicts_with_all = ["task", "steps", "config", "out"])]
-    from: Option<PathBuf>,
-}
 
 /// A flag set by Ctrl-C or SIGTERM (a second one exits at once).
 fn interrupt_flag(what: &'static str) -> Arc<AtomicBool> {
-    let interrupt = Arc::new(AtomicBool::new(false));
-    let flag = interrupt.clone();
-    let _ = ctrlc::set_handler(move || {
-        if flag.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
-        }
-        eprintln!("\ninterrupted: {what} (again to stop now)");
-    });
-    interrupt
+    interrupt_on_ctrl_c(what, None)
 }
 
 fn exe() -> Result<PathBuf> {
@@ -180,7 +66,9 @@ pub fn run_compare(args: CompareArgs) -> Result<()> {
     });
     let local = LocalOptions {
         exe: exe()?,
-        interrupt: interrupt_flag("letting the runs checkpoint and stop"),
+        interrupt: interrupt_flag(
+            "interrupted: letting the runs checkpoint and stop (again to stop now)",
+        ),
     };
     let request = CompareRequest {
         seeds: args.seeds,
@@ -241,7 +129,7 @@ pub fn run_sweep(cmd: SweepCommand) -> Result<()> {
         SweepCommand::Run { dir, index } => {
             let opts = RunEntryOptions {
                 progress: true,
-                interrupt: interrupt_flag("finishing this update and writing a checkpoint"),
+                interrupt: interrupt_flag("interrupted: finishing this update and writing a checkpoint (again to stop now)"),
             };
             match run_entry(&dir, index, &opts)? {
                 EntryOutcome::AlreadyFinished(d) => out!(
@@ -263,7 +151,9 @@ pub fn run_sweep(cmd: SweepCommand) -> Result<()> {
         SweepCommand::Local { dir, jobs } => {
             let opts = LocalOptions {
                 exe: exe()?,
-                interrupt: interrupt_flag("letting the runs checkpoint and stop"),
+                interrupt: interrupt_flag(
+                    "interrupted: letting the runs checkpoint and stop (again to stop now)",
+                ),
             };
             let r = run_local(&dir, jobs as usize, &opts)?;
             out!(

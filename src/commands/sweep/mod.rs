@@ -3,6 +3,7 @@
 //! stand (`status`). The plan format and run-folder rules are in
 //! [`crate::sweep`].
 
+pub mod cli;
 mod local;
 mod run;
 mod slurm;
