@@ -19,7 +19,7 @@ fn slurm_or_skip(test: &str) -> bool {
         // Straight to stderr, past the test harness's capture: a skip is seen.
         let _ = writeln!(
             std::io::stderr(),
-            "{test}: SKIPPED: CC_SLURM is not set (start a cluster with scripts/slurm-up.sh, export the SLURM_CONF it prints and CC_SLURM=1; .ci/run does)"
+            "{test}: SKIPPED: CC_SLURM is not set (scripts/slurm-up.sh STATE starts a one-node cluster; then `. STATE/env` and CC_SLURM=1, as .ci/run does)"
         );
         return false;
     }

@@ -50,10 +50,14 @@ pub struct DoneRecord {
 pub enum RunState {
     /// No run folder (or an empty one).
     Missing,
-    /// Started, not finished: the newest checkpoint's step (0 without one).
+    /// Started, not finished.
     Partial {
-        /// Env steps of the newest checkpoint.
+        /// Env steps of the newest readable checkpoint (0 without one).
         step: u64,
+        /// Whether the folder holds any checkpoint file: then `sweep run`
+        /// resumes (training skips a damaged newest one); without one it
+        /// starts the run afresh.
+        checkpointed: bool,
     },
     /// Finished.
     Finished(DoneRecord),
@@ -76,11 +80,16 @@ pub fn run_state(root: &Path) -> Result<RunState> {
         return Ok(RunState::Missing);
     }
     let run = RunDir::open(root)?;
-    let step = match run.latest_checkpoint()? {
-        Some(p) => read_info(&p)?.meta.step,
-        None => 0,
-    };
-    Ok(RunState::Partial { step })
+    let checkpoints = run.checkpoints()?;
+    let step = checkpoints
+        .iter()
+        .rev()
+        .find_map(|p| read_info(p).ok())
+        .map_or(0, |info| info.meta.step);
+    Ok(RunState::Partial {
+        step,
+        checkpointed: !checkpoints.is_empty(),
+    })
 }
 
 /// Writes `done.json` atomically: from now on the run counts as finished.

@@ -184,7 +184,10 @@ pub fn run_entry(dir: &Path, index: usize, opts: &RunEntryOptions) -> Result<Ent
     }
     let resume = match state {
         RunState::Finished(record) => return Ok(EntryOutcome::AlreadyFinished(record)),
-        RunState::Partial { step } if step > 0 => Some(step),
+        RunState::Partial {
+            step,
+            checkpointed: true,
+        } => Some(step),
         RunState::Partial { .. } | RunState::Missing => None,
     };
     let run = match resume {

@@ -95,7 +95,7 @@ pub fn sweep_status(dir: &Path) -> Result<(Vec<EntryStatus>, Option<String>)> {
             ),
             state => {
                 let step = match state {
-                    RunState::Partial { step } => Some(step),
+                    RunState::Partial { step, .. } => Some(step),
                     _ => None,
                 };
                 let progress = step.map(|s| format!("step {s} of {}", plan.steps));
