@@ -217,6 +217,7 @@ pub fn run_entry(dir: &Path, index: usize, opts: &RunEntryOptions) -> Result<Ent
         &TrainOptions {
             resume: resume.is_some(),
             progress: opts.progress,
+            announce: false,
             interrupt: opts.interrupt.clone(),
         },
     )?;
