@@ -35,6 +35,7 @@ pub mod ppo;
 pub mod record;
 pub mod run;
 pub mod scene;
+pub mod sweep;
 pub mod task;
 pub mod train;
 

@@ -5,7 +5,6 @@ use clap::Parser;
 use complexity_curriculum::commands::bench_env::{self, bench_env};
 use complexity_curriculum::commands::bench_train::{self, bench_train, RolloutMode};
 use complexity_curriculum::commands::cli::{Cli, Command};
-use complexity_curriculum::commands::compare::run_compare;
 use complexity_curriculum::commands::eval::{run_eval, EvalArgs};
 use complexity_curriculum::commands::export::{run_export, ExportSource};
 use complexity_curriculum::commands::fidelity::{run_fidelity, FidelityMode};
@@ -23,9 +22,12 @@ use std::io::Write;
 /// (`eval ... | head -1`): `println!` panics on a broken pipe.
 macro_rules! out {
     ($($arg:tt)*) => {
-        print_line(format_args!($($arg)*))
+        $crate::print_line(format_args!($($arg)*))
     };
 }
+
+#[path = "cli/sweep.rs"]
+mod sweep_cli;
 
 fn print_line(args: std::fmt::Arguments) {
     let mut stdout = std::io::stdout().lock();
@@ -112,19 +114,8 @@ fn run(cli: Cli) -> Result<()> {
         Command::Layout { task } => {
             out!("{}", task.layout().markdown_table().trim_end());
         }
-        Command::Compare {
-            task,
-            seeds,
-            steps,
-            episodes,
-            config,
-            out,
-        } => {
-            let cfg = load_config(task, config.as_deref())?;
-            let (table, out) = run_compare(&cfg, seeds, steps, out.as_deref(), episodes as usize)?;
-            out!("{table}");
-            out!("wrote {}", out.display());
-        }
+        Command::Compare(args) => sweep_cli::run_compare(args)?,
+        Command::Sweep { command } => sweep_cli::run_sweep(command)?,
         Command::Export {
             run,
             checkpoint,

@@ -1,6 +1,7 @@
 //! The command line's flags (clap derive); `main.rs` parses them, calls
 //! the command functions of this module's siblings and prints.
 
+use super::sweep::cli::{CompareArgs, SweepCommand};
 use crate::arm::MAX_SEGMENTS;
 use crate::mujoco::Integrator;
 use crate::task::TaskKind;
@@ -99,26 +100,15 @@ pub enum Command {
         #[arg(long, value_enum)]
         task: TaskKind,
     },
-    /// Curriculum vs constant top-N training, same seeds, side by side.
-    Compare {
-        /// Task.
-        #[arg(long, value_enum)]
-        task: TaskKind,
-        /// Seeds per arm (0..seeds).
-        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=100))]
-        seeds: u64,
-        /// Env steps per run.
-        #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
-        steps: u64,
-        /// Evaluation episodes at the top N.
-        #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..=10_000))]
-        episodes: u64,
-        /// Config file merged over the task's defaults.
-        #[arg(long)]
-        config: Option<PathBuf>,
-        /// Output folder (default runs/compare-<task>-<UTC timestamp>).
-        #[arg(long)]
-        out: Option<PathBuf>,
+    /// Arms side by side (curriculum vs constant top N, same seeds): a
+    /// sweep planned and run on this machine, or --from a sweep folder.
+    Compare(CompareArgs),
+    /// Sweeps as a folder with a plan, run one entry at a time, locally or
+    /// as a SLURM job array.
+    Sweep {
+        /// The sweep command.
+        #[command(subcommand)]
+        command: SweepCommand,
     },
     /// Record rollouts as MCAP (open in Foxglove: 3D panel, topic /scene).
     Export {

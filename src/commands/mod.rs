@@ -12,6 +12,7 @@ pub mod interrupt;
 pub mod mjcf;
 pub mod reachable;
 pub mod render;
+pub mod sweep;
 pub mod timestamp;
 pub mod train;
 
