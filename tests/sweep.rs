@@ -40,8 +40,12 @@ fn bad_plans_exit_2_naming_the_entry_and_write_nothing() {
         base.iter().copied().chain(extra.iter().copied()).collect()
     };
     assert_bad(
-        &with(&["--arms", "curriculum,gap"]),
-        &["--arms", "gap", "curriculum, constant"],
+        &with(&["--arms", "curriculum,warp"]),
+        &[
+            "--arms",
+            "warp",
+            "curriculum, constant, fixed, adaptive, gap",
+        ],
     );
     assert_bad(
         &with(&["--grid", "ppo.learning_rat=1e-3"]),

@@ -71,6 +71,7 @@ pub fn run_compare(args: CompareArgs) -> Result<()> {
         ),
     };
     let request = CompareRequest {
+        arms: args.arms,
         seeds: args.seeds,
         steps,
         episodes: args.episodes as usize,

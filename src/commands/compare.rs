@@ -1,11 +1,15 @@
 //! `compare`: the arms of a sweep side by side (by default the curriculum
-//! against constant top-N training, same seeds); time and steps to 90% of
-//! the best return, final success at the top N, and a cross-fidelity matrix.
+//! against constant top-N training, same seeds), judged by the top-N
+//! evaluation every run makes during training: wall time until it first
+//! reaches 50/70/90 % of the constant arm's final success, final top-N
+//! success with 95 % intervals, and a cross-fidelity matrix.
 //! Built from a sweep folder's finished runs (`compare --from DIR`);
 //! `compare` itself is a plan run locally.
 
+use super::compare_levels::{diff_ci95, eval_points, first_reaching, mean_ci95, LEVELS};
 use super::sweep::{plan_sweep, run_local, LocalOptions};
 use crate::config::Config;
+use crate::curriculum::SwitchRule;
 use crate::error::{Error, Result};
 use crate::fsutil;
 use crate::run::{read_metrics, MetricsRow};
@@ -18,7 +22,7 @@ use std::path::{Path, PathBuf};
 
 /// Segment counts of the cross-fidelity matrix.
 pub const CROSS_SEGMENTS: [usize; 5] = [2, 5, 10, 15, 20];
-/// Updates averaged when smoothing returns for the 90% test.
+/// Updates averaged when smoothing returns for the return figures.
 pub const SMOOTH_UPDATES: usize = 5;
 
 /// One trained run of the comparison.
@@ -28,12 +32,17 @@ pub struct ArmResult {
     pub arm: String,
     /// Seed.
     pub seed: u64,
-    /// Wall time of the whole run, s.
+    /// Training wall time of the whole run, s (evaluations excluded, but
+    /// for the gap rule, which decides on them).
     pub wall_s: f64,
-    /// Wall time until the smoothed return first reached 90% of the best, s.
-    pub wall_to_90_s: Option<f64>,
+    /// The arm's name alone (without grid values).
+    pub arm_name: String,
+    /// Wall time until the top-N evaluation first reached each of
+    /// [`LEVELS`] x the constant arm's final mean success, s (the gap
+    /// rule's own evaluations included, everyone else's excluded).
+    pub wall_to_level_s: Vec<Option<f64>>,
     /// Env steps until then.
-    pub steps_to_90: Option<u64>,
+    pub steps_to_level: Vec<Option<u64>>,
     /// Deterministic success at the top N (0..1).
     pub final_success_top_n: f64,
     /// Mean return at the top N.
@@ -92,13 +101,6 @@ impl Normalizer {
     }
 }
 
-fn mean_sd(xs: &[f64]) -> (f64, f64) {
-    let n = xs.len().max(1) as f64;
-    let m = xs.iter().sum::<f64>() / n;
-    let v = xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
-    (m, v.sqrt())
-}
-
 fn fmt_opt(x: Option<f64>) -> String {
     x.map_or("not reached".into(), |v| format!("{v:.0}"))
 }
@@ -106,6 +108,8 @@ fn fmt_opt(x: Option<f64>) -> String {
 /// What `compare` asks for: a plan of the default arms over seeds 0..seeds.
 #[derive(Debug, Clone)]
 pub struct CompareRequest {
+    /// Arms, in table order (`sweep::arms`).
+    pub arms: Vec<String>,
     /// Seeds per arm.
     pub seeds: u64,
     /// Env steps per run.
@@ -129,7 +133,7 @@ pub fn compare(
 ) -> Result<CompareReport> {
     let plan_request = PlanRequest {
         task,
-        arms: ["curriculum", "constant"].map(String::from).to_vec(),
+        arms: request.arms.clone(),
         seeds: request.seeds,
         steps: request.steps,
         eval_episodes: request.episodes,
@@ -163,6 +167,7 @@ pub fn compare_from(dir: &Path) -> Result<CompareReport> {
     let mut results = Vec::new();
     let mut all_rows: Vec<(String, u64, Vec<MetricsRow>)> = Vec::new();
     let mut unfinished = Vec::new();
+    let mut evals = Vec::new();
     for entry in &plan.entries {
         let root = plan.run_dir(dir, entry);
         let RunState::Finished(done) = run_state(&root)? else {
@@ -170,13 +175,24 @@ pub fn compare_from(dir: &Path) -> Result<CompareReport> {
             continue;
         };
         let rows = read_metrics(&root.join("metrics.csv"))?;
+        let run_config = Config::load(&root.join("config.yaml"), None)?;
+        let evals_count =
+            run_config.curriculum.enabled && run_config.curriculum.rule == SwitchRule::Gap;
+        evals.push(eval_points(&rows, evals_count));
+        // The gap rule's evaluations are its own cost (see eval_points).
+        let own_eval_s = if evals_count {
+            rows.last().map_or(0.0, |r| r.eval_wall_s)
+        } else {
+            0.0
+        };
         all_rows.push((entry.group(), entry.seed, rows));
         results.push(ArmResult {
             arm: entry.group(),
+            arm_name: entry.arm.clone(),
             seed: entry.seed,
-            wall_s: done.wall_s,
-            wall_to_90_s: None,
-            steps_to_90: None,
+            wall_s: done.wall_s + own_eval_s,
+            wall_to_level_s: Vec::new(),
+            steps_to_level: Vec::new(),
             final_success_top_n: done.eval.success_top_n,
             final_return_top_n: done.eval.return_top_n,
             cross_success: done.eval.cross_success.iter().map(|c| c.1).collect(),
@@ -193,20 +209,62 @@ pub fn compare_from(dir: &Path) -> Result<CompareReport> {
     }
     let smooth: Vec<_> = all_rows.iter().map(|(_, _, rows)| smoothed(rows)).collect();
     let norm = Normalizer::of(&smooth);
-    for (res, s) in results.iter_mut().zip(&smooth) {
-        if let Some(&(step, wall, _)) = s.iter().find(|p| norm.apply(p.2) >= 0.9) {
-            res.wall_to_90_s = Some(wall);
-            res.steps_to_90 = Some(step);
+    let reference = reference_success(&results);
+    for (res, pts) in results.iter_mut().zip(&evals) {
+        for level in LEVELS {
+            let hit = reference.and_then(|r| first_reaching(pts, level * r));
+            res.wall_to_level_s.push(hit.map(|p| p.wall_s));
+            res.steps_to_level.push(hit.map(|p| p.step));
         }
     }
     let groups = plan.groups();
-    write_tables(&base, top_n, &groups, &results, &unfinished, &norm, dir)?;
-    super::compare_plot::draw_compare(&groups, &all_rows, &smooth, &norm, base.task.name(), dir)?;
+    write_tables(&base, top_n, &groups, &results, &unfinished, reference, dir)?;
+    super::compare_plot::draw_compare(
+        &groups,
+        &all_rows,
+        &smooth,
+        &norm,
+        &evals,
+        reference,
+        base.task.name(),
+        dir,
+    )?;
     Ok(CompareReport {
         results,
         unfinished,
         markdown: dir.join("compare.md"),
     })
+}
+
+/// The constant arm's final mean top-N success, which the levels are
+/// fractions of (None without a finished constant run, or when it is 0).
+fn reference_success(results: &[ArmResult]) -> Option<f64> {
+    let xs: Vec<f64> = results
+        .iter()
+        .filter(|r| r.arm_name == "constant")
+        .map(|r| r.final_success_top_n)
+        .collect();
+    let (m, _) = mean_ci95(&xs);
+    (m.is_finite() && m > 0.0).then_some(m)
+}
+
+fn pct(x: f64) -> String {
+    if x.is_finite() {
+        format!("{:.0}%", 100.0 * x)
+    } else {
+        "-".into()
+    }
+}
+
+fn pm(mean: f64, half: f64, scale: f64, unit: &str) -> String {
+    if !mean.is_finite() {
+        return "-".into();
+    }
+    if half.is_finite() {
+        format!("{:.0}{unit} ± {:.0}", scale * mean, scale * half)
+    } else {
+        format!("{:.0}{unit}", scale * mean)
+    }
 }
 
 fn write_tables(
@@ -215,26 +273,32 @@ fn write_tables(
     groups: &[String],
     results: &[ArmResult],
     unfinished: &[String],
-    norm: &Normalizer,
+    reference: Option<f64>,
     out: &Path,
 ) -> Result<()> {
-    let mut csv = String::from(
-        "arm,seed,wall_s,wall_to_90_s,steps_to_90,final_success_top_n,final_return_top_n",
-    );
+    let mut csv = String::from("arm,seed,wall_s");
+    for l in LEVELS {
+        let p = (100.0 * l).round();
+        csv.push_str(&format!(",wall_to_{p}pct_s,steps_to_{p}pct"));
+    }
+    csv.push_str(",final_success_top_n,final_return_top_n");
     for n in CROSS_SEGMENTS {
         csv.push_str(&format!(",success_n{n}"));
     }
     csv.push('\n');
+    let opt = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:.1}"));
     for r in results {
+        csv.push_str(&format!("{},{},{:.1}", r.arm, r.seed, r.wall_s));
+        for (w, st) in r.wall_to_level_s.iter().zip(&r.steps_to_level) {
+            csv.push_str(&format!(
+                ",{},{}",
+                opt(*w),
+                st.map_or(String::new(), |v| v.to_string())
+            ));
+        }
         csv.push_str(&format!(
-            "{},{},{:.1},{},{},{:.3},{:.1}",
-            r.arm,
-            r.seed,
-            r.wall_s,
-            r.wall_to_90_s.map_or(String::new(), |v| format!("{v:.1}")),
-            r.steps_to_90.map_or(String::new(), |v| v.to_string()),
-            r.final_success_top_n,
-            r.final_return_top_n
+            ",{:.3},{:.1}",
+            r.final_success_top_n, r.final_return_top_n
         ));
         for s in &r.cross_success {
             csv.push_str(&format!(",{s:.3}"));
@@ -243,70 +307,88 @@ fn write_tables(
     }
     fsutil::write_atomic(&out.join("compare.csv"), csv.as_bytes())?;
 
+    let levels_txt = LEVELS
+        .iter()
+        .map(|l| format!("{:.0}%", 100.0 * l))
+        .collect::<Vec<_>>()
+        .join("/");
     let mut md = format!(
-        "# {}: curriculum {:?}, constant N = {}\n\nReturn normalized from {:.1} (mean first smoothed return) to {:.1} (best smoothed return of any run); smoothing over {} updates.\n\n| arm | seed | wall (s) | wall to 90% (s) | steps to 90% | success at N={} | return at N={} |\n|---|---|---|---|---|---|---|\n",
-        base.task, base.curriculum.stages, top_n, norm.start, norm.best, SMOOTH_UPDATES, top_n, top_n
+        "# {}: curriculum {:?}, judged at N = {top_n}\n\n",
+        base.task, base.curriculum.stages
     );
-    for r in results {
-        md.push_str(&format!(
-            "| {} | {} | {:.0} | {} | {} | {:.0}% | {:.1} |\n",
-            r.arm,
-            r.seed,
-            r.wall_s,
-            fmt_opt(r.wall_to_90_s),
-            r.steps_to_90
-                .map_or("not reached".into(), |s| s.to_string()),
-            100.0 * r.final_success_top_n,
-            r.final_return_top_n
-        ));
+    match reference {
+        Some(r) => md.push_str(&format!(
+            "Levels: {levels_txt} of the constant arm's final mean top-N success ({}), reached by the \
+             top-N evaluation during training (fixed episodes, deterministic actions). Wall times are \
+             training time; the evaluations are excluded, except for the gap rule, which decides on \
+             them and pays for them. Intervals: 95 % over seeds (t).\n\n",
+            pct(r)
+        )),
+        None => md.push_str(
+            "No finished constant arm with a success above 0: the levels are undefined, only final \
+             success is compared.\n\n",
+        ),
     }
-    md.push_str("\n| arm | wall to 90% (s), mean ± sd | steps to 90% | success at top N, mean ± sd |\n|---|---|---|---|\n");
-    let mut summary = Vec::new();
+    md.push_str("| arm | seed | wall (s) |");
+    for l in LEVELS {
+        md.push_str(&format!(" to {:.0}% (s) |", 100.0 * l));
+    }
+    md.push_str(&format!(" success at N={top_n} |\n|---|---|---|"));
+    md.push_str(&"---|".repeat(LEVELS.len() + 1));
+    md.push('\n');
+    for r in results {
+        md.push_str(&format!("| {} | {} | {:.0} |", r.arm, r.seed, r.wall_s));
+        for w in &r.wall_to_level_s {
+            md.push_str(&format!(" {} |", fmt_opt(*w)));
+        }
+        md.push_str(&format!(" {} |\n", pct(r.final_success_top_n)));
+    }
+    let constant_walls = |k: usize| -> Option<Vec<f64>> {
+        let rs: Vec<&ArmResult> = results
+            .iter()
+            .filter(|r| r.arm_name == "constant")
+            .collect();
+        let ws: Vec<f64> = rs.iter().filter_map(|r| r.wall_to_level_s[k]).collect();
+        (!rs.is_empty() && ws.len() == rs.len()).then_some(ws)
+    };
+    let constant_success: Vec<f64> = results
+        .iter()
+        .filter(|r| r.arm_name == "constant")
+        .map(|r| r.final_success_top_n)
+        .collect();
+    md.push_str("\n| arm | runs |");
+    for l in LEVELS {
+        md.push_str(&format!(" wall to {:.0}% (s) | vs constant |", 100.0 * l));
+    }
+    md.push_str(" final success | vs constant (points) |\n|---|---|");
+    md.push_str(&"---|---|".repeat(LEVELS.len()));
+    md.push_str("---|---|\n");
     for arm in groups {
         let rs: Vec<&ArmResult> = results.iter().filter(|r| &r.arm == arm).collect();
-        let walls: Vec<f64> = rs.iter().filter_map(|r| r.wall_to_90_s).collect();
-        let steps: Vec<f64> = rs
-            .iter()
-            .filter_map(|r| r.steps_to_90.map(|s| s as f64))
-            .collect();
-        let succ: Vec<f64> = rs.iter().map(|r| r.final_success_top_n).collect();
-        let (wm, ws) = mean_sd(&walls);
-        let (sm, _) = mean_sd(&steps);
-        let (cm, cs) = mean_sd(&succ);
-        let reached = if walls.is_empty() {
-            format!("not reached (0 of {})", rs.len())
-        } else {
-            format!(
-                "{wm:.0} ± {ws:.0} ({} of {} reached)",
-                walls.len(),
-                rs.len()
-            )
-        };
-        let steps_cell = if steps.is_empty() {
-            "-".to_string()
-        } else {
-            format!("{sm:.0}")
-        };
-        md.push_str(&format!(
-            "| {arm} | {reached} | {steps_cell} | {:.0}% ± {:.0} |\n",
-            100.0 * cm,
-            100.0 * cs
-        ));
-        summary.push((arm.as_str(), (wm, walls.len() == rs.len(), cm)));
-    }
-    let find = |name: &str| summary.iter().find(|(g, _)| *g == name).map(|s| s.1);
-    if let (Some((cw, call, cs)), Some((bw, ball, bs))) = (find("curriculum"), find("constant")) {
-        if call && ball && bw > 0.0 {
+        md.push_str(&format!("| {arm} | {} |", rs.len()));
+        for k in 0..LEVELS.len() {
+            let ws: Vec<f64> = rs.iter().filter_map(|r| r.wall_to_level_s[k]).collect();
+            if ws.len() < rs.len() || ws.is_empty() {
+                md.push_str(&format!(" {} of {} reached | - |", ws.len(), rs.len()));
+                continue;
+            }
+            let (m, h) = mean_ci95(&ws);
+            let ratio = constant_walls(k).map(|cw| m / mean_ci95(&cw).0);
             md.push_str(&format!(
-                "\nWall time to 90%: curriculum / constant = {:.2}. Final success at N={top_n}: curriculum {:.0}% vs constant {:.0}% ({:+.0} points).\n",
-                cw / bw,
-                100.0 * cs,
-                100.0 * bs,
-                100.0 * (cs - bs)
+                " {} | {} |",
+                pm(m, h, 1.0, ""),
+                ratio.map_or("-".into(), |q| format!("{q:.2}x"))
             ));
-        } else {
-            md.push_str("\nNot every run reached 90% of the best return: no wall-time ratio.\n");
         }
+        let succ: Vec<f64> = rs.iter().map(|r| r.final_success_top_n).collect();
+        let (m, h) = mean_ci95(&succ);
+        let (d, dh) = diff_ci95(&succ, &constant_success);
+        let vs = if constant_success.is_empty() {
+            "-".into()
+        } else {
+            pm(d, dh, 100.0, "")
+        };
+        md.push_str(&format!(" {} | {vs} |\n", pm(m, h, 100.0, "%")));
     }
     md.push_str("\n## Cross-fidelity success (policy evaluated at N)\n\n| arm | seed |");
     for n in CROSS_SEGMENTS {
@@ -323,7 +405,8 @@ fn write_tables(
         md.push('\n');
     }
     md.push_str(
-        "\nFigures: `return_vs_steps.png`, `return_vs_wall.png`, `segments_vs_steps.png`.\n",
+        "\nFigures: `top_success_vs_wall.png` (the yardstick), `return_vs_steps.png`, \
+         `return_vs_wall.png`, `segments_vs_steps.png`.\n",
     );
     if !unfinished.is_empty() {
         md.push_str(&format!(

@@ -1,8 +1,9 @@
-//! The comparison's figures, in the thesis's style: normalized return
-//! against steps and against wall time with a 90% line, and segments
-//! against steps.
+//! The comparison's figures: the top-N evaluation's success against wall
+//! time with the levels (the yardstick), normalized return against steps
+//! and wall time, and segments against steps.
 
 use super::compare::Normalizer;
+use super::compare_levels::{EvalPoint, LEVELS};
 use crate::error::Result;
 use crate::run::write_png;
 use crate::run::MetricsRow;
@@ -37,7 +38,7 @@ fn figure(
     x_label: &str,
     y_label: &str,
     lines: &[Line],
-    reference: Option<f64>,
+    references: &[(f64, String)],
 ) -> Result<()> {
     let (mut x1, mut y0, mut y1) = (1.0f64, f64::MAX, f64::MIN);
     for (_, _, pts) in lines {
@@ -47,9 +48,9 @@ fn figure(
             y1 = y1.max(y);
         }
     }
-    if let Some(r) = reference {
-        y0 = y0.min(r);
-        y1 = y1.max(r);
+    for (r, _) in references {
+        y0 = y0.min(*r);
+        y1 = y1.max(*r);
     }
     if y0 > y1 {
         (y0, y1) = (0.0, 1.0);
@@ -81,15 +82,16 @@ fn figure(
                 });
             }
         }
-        if let Some(r) = reference {
+        for (k, (r, label)) in references.iter().enumerate() {
+            let shade = BLACK.mix(0.3 + 0.2 * k as f64);
             chart
                 .draw_series(LineSeries::new(
-                    vec![(0.0, r), (x1, r)],
-                    BLACK.mix(0.6).stroke_width(1),
+                    vec![(0.0, *r), (x1, *r)],
+                    shade.stroke_width(1),
                 ))
                 .map_err(|e| e.to_string())?
-                .label("90% of max return")
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.6)));
+                .label(label.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], shade));
         }
         chart
             .configure_series_labels()
@@ -102,13 +104,17 @@ fn figure(
     })
 }
 
-/// Draws the three comparison figures into `out`; `runs` are (group, seed,
-/// metrics), coloured by the group's place in `groups`.
+/// Draws the comparison figures into `out`; `runs` are (group, seed,
+/// metrics) with their top-N evaluations `evals`, coloured by the group's
+/// place in `groups`; `reference` is the constant arm's final success.
+#[allow(clippy::too_many_arguments)]
 pub fn draw_compare(
     groups: &[String],
     runs: &[(String, u64, Vec<MetricsRow>)],
     smooth: &[Vec<(u64, f64, f64)>],
     norm: &Normalizer,
+    evals: &[Vec<EvalPoint>],
+    reference: Option<f64>,
     task: &str,
     out: &Path,
 ) -> Result<()> {
@@ -147,13 +153,38 @@ pub fn draw_compare(
             )
         })
         .collect();
+    let top: Vec<_> = runs
+        .iter()
+        .zip(evals)
+        .map(|((arm, _, _), pts)| {
+            (
+                label(arm),
+                colour(arm, groups),
+                pts.iter().map(|p| (p.wall_s, p.success)).collect(),
+            )
+        })
+        .collect();
+    let levels: Vec<(f64, String)> = reference.map_or(Vec::new(), |r| {
+        LEVELS
+            .iter()
+            .map(|l| (l * r, format!("{:.0}% of constant's final", 100.0 * l)))
+            .collect()
+    });
+    figure(
+        &out.join("top_success_vs_wall.png"),
+        &format!("{task}: success at the top N vs training wall time"),
+        "wall time (s)",
+        "top-N success",
+        &top,
+        &levels,
+    )?;
     figure(
         &out.join("return_vs_steps.png"),
         &format!("{task}: normalized return vs steps"),
         "env steps",
         "normalized return",
         &by_steps,
-        Some(0.9),
+        &[],
     )?;
     figure(
         &out.join("return_vs_wall.png"),
@@ -161,7 +192,7 @@ pub fn draw_compare(
         "wall time (s)",
         "normalized return",
         &by_wall,
-        Some(0.9),
+        &[],
     )?;
     figure(
         &out.join("segments_vs_steps.png"),
@@ -169,6 +200,6 @@ pub fn draw_compare(
         "env steps",
         "segments N",
         &segments,
-        None,
+        &[],
     )
 }

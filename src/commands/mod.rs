@@ -4,6 +4,7 @@ pub mod bench_env;
 pub mod bench_train;
 pub mod cli;
 pub mod compare;
+mod compare_levels;
 mod compare_plot;
 pub mod eval;
 pub mod export;

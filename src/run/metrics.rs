@@ -90,7 +90,7 @@ impl MetricsWriter {
         if !existed {
             let mut w = csv_writer(Vec::new(), true);
             // An empty header-only row: serialize a dummy to get the header.
-            w.serialize(MetricsRow::header_probe())
+            w.serialize(MetricsRow::blank())
                 .map_err(|e| Error::Usage(e.to_string()))?;
             let bytes = w.into_inner().map_err(|e| Error::Usage(e.to_string()))?;
             let header = bytes.split(|&b| b == b'\n').next().unwrap_or_default();
@@ -121,7 +121,8 @@ fn csv_writer<W: Write>(w: W, header: bool) -> csv::Writer<W> {
 }
 
 impl MetricsRow {
-    fn header_probe() -> MetricsRow {
+    /// A row of zeros (the header probe; tests build rows from it).
+    pub fn blank() -> MetricsRow {
         MetricsRow {
             step: 0,
             wall_s: 0.0,

@@ -21,6 +21,9 @@ pub struct Arm {
 pub const ARMS: &[Arm] = &[
     Arm { name: "curriculum", about: "the config's fidelity curriculum", overrides: curriculum },
     Arm { name: "constant", about: "curriculum off, constant N at its top stage", overrides: constant },
+    Arm { name: "fixed", about: "the curriculum with the fixed rule (curriculum.stage_fractions)", overrides: fixed },
+    Arm { name: "adaptive", about: "the curriculum with the adaptive rule (success or return plateau)", overrides: adaptive },
+    Arm { name: "gap", about: "the curriculum with the transfer-gap rule (top-N vs current-N success)", overrides: gap },
 ];
 
 /// The arm called `name`.
@@ -52,4 +55,28 @@ fn constant(config: &Config) -> Vec<(&'static str, Value)> {
         ("curriculum.enabled", Value::Bool(false)),
         ("train.segments", Value::from(top_n(config) as u64)),
     ]
+}
+
+fn rule(name: &str) -> Vec<(&'static str, Value)> {
+    vec![
+        ("curriculum.enabled", Value::Bool(true)),
+        ("curriculum.rule", Value::from(name)),
+    ]
+}
+
+fn fixed(_: &Config) -> Vec<(&'static str, Value)> {
+    rule("fixed")
+}
+
+fn adaptive(_: &Config) -> Vec<(&'static str, Value)> {
+    rule("adaptive")
+}
+
+fn gap(config: &Config) -> Vec<(&'static str, Value)> {
+    let mut o = rule("gap");
+    if config.train.eval_every_steps == 0 {
+        // The gap rule decides at evaluations.
+        o.push(("train.eval_every_steps", Value::from(100_000u64)));
+    }
+    o
 }

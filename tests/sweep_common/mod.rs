@@ -97,15 +97,21 @@ pub fn snapshot(dir: &Path) -> BTreeMap<PathBuf, (u64, SystemTime)> {
 }
 
 /// compare.csv without its wall-time columns (the only ones that depend on
-/// the machine's speed): arm, seed, steps to 90%, successes and returns.
+/// the machine's speed, named `wall*`): arm, seed, steps to each level,
+/// successes and returns.
 pub fn table_without_wall(csv: &Path) -> Vec<String> {
-    std::fs::read_to_string(csv)
-        .unwrap()
-        .lines()
-        .map(|l| {
+    let text = std::fs::read_to_string(csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let keep: Vec<usize> = (0..header.len())
+        .filter(|&i| !header[i].starts_with("wall"))
+        .collect();
+    let kept: Vec<&str> = keep.iter().map(|&i| header[i]).collect();
+    std::iter::once(kept.join(","))
+        .chain(lines.map(|l| {
             let f: Vec<&str> = l.split(',').collect();
-            [&f[..2], &f[4..]].concat().join(",")
-        })
+            keep.iter().map(|&i| f[i]).collect::<Vec<_>>().join(",")
+        }))
         .collect()
 }
 

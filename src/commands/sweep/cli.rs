@@ -14,7 +14,7 @@ pub enum SweepCommand {
         /// Task.
         #[arg(long, value_enum)]
         task: TaskKind,
-        /// Arms, comma-separated (curriculum, constant).
+        /// Arms, comma-separated (curriculum, constant, fixed, adaptive, gap).
         #[arg(long, value_delimiter = ',', default_value = "curriculum,constant")]
         arms: Vec<String>,
         /// Seeds per arm (0..seeds).
@@ -87,6 +87,15 @@ pub struct CompareArgs {
     /// Task.
     #[arg(long, value_enum, required_unless_present = "from")]
     pub task: Option<TaskKind>,
+    /// Arms, comma-separated (curriculum, constant, fixed, adaptive, gap); a
+    /// rerun with more arms trains only the new ones.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "curriculum,constant",
+        conflicts_with = "from"
+    )]
+    pub arms: Vec<String>,
     /// Seeds per arm (0..seeds); a rerun with more trains only the new ones.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=100))]
     pub seeds: u64,
