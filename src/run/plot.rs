@@ -30,8 +30,19 @@ fn plot_err(path: &Path, e: impl std::fmt::Display) -> Error {
 
 type Series = Vec<(usize, Vec<(f64, f64)>)>;
 
-/// One panel: title, x label, y label, series, fixed y range.
-type PanelSpec<'a> = (&'a str, &'a str, &'a str, Series, Option<(f64, f64)>);
+/// A labelled line drawn over a panel's series in black with markers: the
+/// top-N evaluation on the success panels.
+type Overlay = Option<(String, Vec<(f64, f64)>)>;
+
+/// One panel: title, x label, y label, series, fixed y range, overlay.
+type PanelSpec<'a> = (
+    &'a str,
+    &'a str,
+    &'a str,
+    Series,
+    Option<(f64, f64)>,
+    Overlay,
+);
 
 /// Splits (x, y) points into runs of equal segment count.
 fn runs(
@@ -99,8 +110,10 @@ fn panel<DB: DrawingBackend>(
     y_label: &str,
     series: &Series,
     y_range: Option<(f64, f64)>,
+    overlay: &Overlay,
 ) -> std::result::Result<(), String> {
-    let pts = series.iter().flat_map(|(_, p)| p.iter());
+    let extra = overlay.iter().flat_map(|(_, p)| p.iter());
+    let pts = series.iter().flat_map(|(_, p)| p.iter()).chain(extra);
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     for &(x, y) in pts {
         x0 = x0.min(x);
@@ -159,6 +172,18 @@ fn panel<DB: DrawingBackend>(
             });
         }
     }
+    if let Some((label, pts)) = overlay {
+        if !pts.is_empty() {
+            chart
+                .draw_series(LineSeries::new(pts.iter().copied(), BLACK.stroke_width(1)))
+                .map_err(|e| e.to_string())?;
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 3, BLACK.filled())))
+                .map_err(|e| e.to_string())?
+                .label(label.clone())
+                .legend(|(x, y)| Circle::new((x + 10, y), 3, BLACK.filled()));
+        }
+    }
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.8))
@@ -198,12 +223,21 @@ pub fn draw_training(rows: &[MetricsRow], title: &str, path: &Path) -> Result<()
         let wall = |r: &MetricsRow| r.wall_s;
         let ret = |r: &MetricsRow| r.mean_return;
         let succ = |r: &MetricsRow| r.success_rate;
+        let evals = |x: &dyn Fn(&MetricsRow) -> f64| -> Overlay {
+            let pts: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|r| r.eval_top_success.is_finite())
+                .map(|r| (x(r), r.eval_top_success))
+                .collect();
+            (!pts.is_empty()).then(|| ("top-N evaluation".to_string(), pts))
+        };
         let specs: [PanelSpec; 4] = [
             (
                 "mean return vs steps",
                 "env steps",
                 "return",
                 runs(rows, step, ret),
+                None,
                 None,
             ),
             (
@@ -212,12 +246,14 @@ pub fn draw_training(rows: &[MetricsRow], title: &str, path: &Path) -> Result<()
                 "success",
                 runs(rows, step, succ),
                 Some((0.0, 1.0)),
+                evals(&step),
             ),
             (
                 "mean return vs wall time",
                 "wall time (s)",
                 "return",
                 runs(rows, wall, ret),
+                None,
                 None,
             ),
             (
@@ -226,10 +262,11 @@ pub fn draw_training(rows: &[MetricsRow], title: &str, path: &Path) -> Result<()
                 "success",
                 runs(rows, wall, succ),
                 Some((0.0, 1.0)),
+                evals(&wall),
             ),
         ];
-        for (area, (t, xl, yl, series, yr)) in areas.iter().zip(specs.iter()) {
-            panel(area, t, xl, yl, series, *yr).map_err(|e| e.to_string())?;
+        for (area, (t, xl, yl, series, yr, overlay)) in areas.iter().zip(specs.iter()) {
+            panel(area, t, xl, yl, series, *yr, overlay).map_err(|e| e.to_string())?;
         }
         Ok(())
     })
