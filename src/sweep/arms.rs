@@ -24,6 +24,7 @@ pub const ARMS: &[Arm] = &[
     Arm { name: "fixed", about: "the curriculum with the fixed rule (curriculum.stage_fractions)", overrides: fixed },
     Arm { name: "adaptive", about: "the curriculum with the adaptive rule (success or return plateau)", overrides: adaptive },
     Arm { name: "gap", about: "the curriculum with the transfer-gap rule (top-N vs current-N success)", overrides: gap },
+    Arm { name: "low", about: "curriculum off, constant N at its first stage, judged at the top N", overrides: low },
 ];
 
 /// The arm called `name`.
@@ -79,4 +80,17 @@ fn gap(config: &Config) -> Vec<(&'static str, Value)> {
         o.push(("train.eval_every_steps", Value::from(100_000u64)));
     }
     o
+}
+
+fn low(config: &Config) -> Vec<(&'static str, Value)> {
+    let first = config
+        .curriculum
+        .stages
+        .first()
+        .copied()
+        .unwrap_or(config.train.segments);
+    vec![
+        ("curriculum.enabled", Value::Bool(false)),
+        ("train.segments", Value::from(first as u64)),
+    ]
 }

@@ -14,7 +14,7 @@ pub enum SweepCommand {
         /// Task.
         #[arg(long, value_enum)]
         task: TaskKind,
-        /// Arms, comma-separated (curriculum, constant, fixed, adaptive, gap).
+        /// Arms, comma-separated (curriculum, constant, fixed, adaptive, gap, low).
         #[arg(long, value_delimiter = ',', default_value = "curriculum,constant")]
         arms: Vec<String>,
         /// Seeds per arm (0..seeds).
@@ -87,7 +87,7 @@ pub struct CompareArgs {
     /// Task.
     #[arg(long, value_enum, required_unless_present = "from")]
     pub task: Option<TaskKind>,
-    /// Arms, comma-separated (curriculum, constant, fixed, adaptive, gap); a
+    /// Arms, comma-separated (curriculum, constant, fixed, adaptive, gap, low); a
     /// rerun with more arms trains only the new ones.
     #[arg(
         long,
