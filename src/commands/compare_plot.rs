@@ -5,27 +5,15 @@
 use super::compare::Normalizer;
 use super::compare_levels::{EvalPoint, LEVELS};
 use crate::error::Result;
-use crate::run::write_png;
 use crate::run::MetricsRow;
+use crate::run::{write_png, TAB10};
 use plotters::prelude::*;
 use std::path::Path;
 
-/// matplotlib's tab10, in the plan's group order (curriculum blue,
-/// constant orange).
-const PALETTE: [RGBColor; 8] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-];
-
+/// The group's colour: tab10 in the plan's group order.
 fn colour(group: &str, groups: &[String]) -> RGBColor {
     let i = groups.iter().position(|g| g == group).unwrap_or(0);
-    PALETTE[i % PALETTE.len()]
+    TAB10[i % TAB10.len()]
 }
 
 /// A labelled, coloured polyline.

@@ -17,8 +17,8 @@ mod plot;
 
 pub use lock::{LockError, LockOwner, RunLock, LOCK_FILE};
 pub use metrics::{read_metrics, truncate_metrics, MetricsRow, MetricsWriter};
-pub(crate) use plot::write_png;
 pub use plot::{draw_training, PLOT_SIZE_PX};
+pub(crate) use plot::{write_png, TAB10};
 
 use crate::error::{Error, Result};
 use crate::fsutil;

@@ -10,18 +10,29 @@ use std::path::Path;
 /// Pixel size of `training.png`.
 pub const PLOT_SIZE_PX: (u32, u32) = (1200, 800);
 
+/// matplotlib's tab10, shared by the training and comparison figures.
+pub(crate) const TAB10: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
+/// A colour per N, distinct for the committed segment counts (a curriculum's
+/// stages never share one).
 fn palette(segments: usize) -> RGBColor {
-    const COLOURS: [RGBColor; 8] = [
-        RGBColor(31, 119, 180),
-        RGBColor(255, 127, 14),
-        RGBColor(44, 160, 44),
-        RGBColor(214, 39, 40),
-        RGBColor(148, 103, 189),
-        RGBColor(140, 86, 75),
-        RGBColor(227, 119, 194),
-        RGBColor(23, 190, 207),
-    ];
-    COLOURS[segments % COLOURS.len()]
+    const ORDER: [usize; 8] = [1, 2, 4, 5, 8, 10, 15, 20];
+    let k = ORDER
+        .iter()
+        .position(|&n| n == segments)
+        .unwrap_or(segments);
+    TAB10[k % TAB10.len()]
 }
 
 fn plot_err(path: &Path, e: impl std::fmt::Display) -> Error {
