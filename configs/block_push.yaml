@@ -57,7 +57,7 @@ ppo:
   reward_clip: 10.0              # clip scaled rewards to +-this
   adam_eps: 1.0e-5               # Adam epsilon
   rollout_workers: true          # workers own a chunk of the envs and a policy copy: no per-step join
-  overlap: false                 # collect the next rollout during the update (policy one update stale)
+  overlap: false                 # collect the next rollout during the update (1.4-1.8x faster, but learns less per step early: EXPERIMENTS.md)
 
 train:
   total_steps: 10000000            # env steps to train (--steps)

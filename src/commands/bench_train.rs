@@ -155,6 +155,11 @@ pub fn bench_train(
     base.train.env_threads = threads;
     base.train.checkpoint_every_updates = u64::MAX;
     base.train.plot_every_updates = u64::MAX;
+    // Training only: the yardstick's evaluations would be timed too.
+    base.train.eval_every_steps = 0;
+    if base.curriculum.rule == crate::curriculum::SwitchRule::Gap {
+        base.curriculum.rule = crate::curriculum::SwitchRule::Fixed;
+    }
     base.validate()?;
     let scratch_root: PathBuf =
         std::env::temp_dir().join(format!("cc-bench-train-{}", std::process::id()));

@@ -519,9 +519,9 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("no entries"));
-        assert!(Plan::build(&request(&["low"], 1), p)
+        assert!(Plan::build(&request(&["lowest"], 1), p)
             .unwrap_err()
             .to_string()
-            .contains("unknown arm low"));
+            .contains("unknown arm lowest"));
     }
 }
