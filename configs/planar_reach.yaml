@@ -59,6 +59,7 @@ ppo:
   adam_eps: 1.0e-5               # Adam epsilon
   rollout_workers: true          # workers own a chunk of the envs and a policy copy: no per-step join
   overlap: false                 # collect the next rollout during the update (1.4-1.8x faster, but learns less per step early: EXPERIMENTS.md)
+  overlap_decoupled: true        # with overlap: clip against the policy before the update, weight by its ratio to the acting one
 
 train:
   total_steps: 1000000            # env steps to train (--steps)

@@ -66,6 +66,13 @@ pub struct PpoConfig {
     /// policy from before that update (one update stale); the clipped
     /// objective uses the log-probabilities of the policy that acted.
     pub overlap: bool,
+    /// With `overlap`: the decoupled objective (Hilton et al. 2021) clips
+    /// the ratio against the policy at the start of the update and weights
+    /// each sample by that policy's probability over the acting one's, so
+    /// the trust region sits at the current policy while the stale samples
+    /// stay unbiased. Off: the ratio is taken against the acting policy
+    /// alone (it starts away from 1, so more samples are clipped).
+    pub overlap_decoupled: bool,
 }
 
 impl Default for PpoConfig {
@@ -96,6 +103,7 @@ impl Default for PpoConfig {
             adam_eps: 1e-5,
             rollout_workers: true,
             overlap: false,
+            overlap_decoupled: true,
         }
     }
 }

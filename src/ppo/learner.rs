@@ -313,10 +313,25 @@ impl Learner {
         let dev = Device::Cpu;
         let b = buffer.capacity();
         let (od, ad) = (self.obs_dim(), self.act_dim());
+        let obs = Tensor::from_slice(&buffer.obs, (b, od), &dev)?;
+        // Decoupled PPO: the log-probabilities of the stored actions under
+        // the policy as it is before this update (the proximal policy).
+        let prox_log_probs = if self.config.overlap && self.config.overlap_decoupled {
+            let mean = self
+                .policy
+                .mean(&obs, false)?
+                .flatten_all()?
+                .to_vec1::<f32>()?;
+            let lp = gaussian_log_probs(&buffer.actions, &mean, &self.policy.log_std_values()?);
+            Some(Tensor::from_vec(lp, b, &dev)?)
+        } else {
+            None
+        };
         let data = Batch {
-            obs: Tensor::from_slice(&buffer.obs, (b, od), &dev)?,
+            obs,
             actions: Tensor::from_slice(&buffer.actions, (b, ad), &dev)?,
             log_probs: Tensor::from_slice(&buffer.log_probs, b, &dev)?,
+            prox_log_probs,
             returns: Tensor::from_slice(&buffer.returns, b, &dev)?,
             values: Tensor::from_slice(&buffer.values, b, &dev)?,
             advantages: &buffer.advantages,
@@ -366,7 +381,16 @@ impl Learner {
         let index = Tensor::from_slice(idx, m, &Device::Cpu)?;
         let obs = data.obs.index_select(&index, 0)?;
         let actions = data.actions.index_select(&index, 0)?;
-        let old_logp = data.log_probs.index_select(&index, 0)?;
+        let acting_logp = data.log_probs.index_select(&index, 0)?;
+        // The ratio's centre, and the weights of the decoupled objective.
+        let (old_logp, weights) = match &data.prox_log_probs {
+            Some(prox) => {
+                let prox = prox.index_select(&index, 0)?;
+                let w = (&prox - &acting_logp)?.exp()?;
+                (prox, Some(w))
+            }
+            None => (acting_logp, None),
+        };
         let returns = data.returns.index_select(&index, 0)?;
         let old_values = data.values.index_select(&index, 0)?;
         let advantages = minibatch_advantages(data.advantages, idx, c.norm_adv);
@@ -387,7 +411,12 @@ impl Learner {
 
         let surr = (&ratio * &advantages)?;
         let surr_clipped = (ratio.clamp(1.0 - c.clip_coef, 1.0 + c.clip_coef)? * &advantages)?;
-        let pg_loss = surr.minimum(&surr_clipped)?.mean_all()?.neg()?;
+        let surr_min = surr.minimum(&surr_clipped)?;
+        let surr_min = match &weights {
+            Some(w) => (surr_min * w)?,
+            None => surr_min,
+        };
+        let pg_loss = surr_min.mean_all()?.neg()?;
 
         let value = self.policy.value(&obs, true)?;
         let v_err = (&value - &returns)?.sqr()?;
@@ -436,7 +465,10 @@ impl Learner {
 struct Batch<'a> {
     obs: Tensor,
     actions: Tensor,
+    /// Log-probabilities under the policy that acted.
     log_probs: Tensor,
+    /// Under the policy before this update (decoupled PPO with overlap).
+    prox_log_probs: Option<Tensor>,
     returns: Tensor,
     values: Tensor,
     /// Kept on the CPU side: they are normalized per minibatch.

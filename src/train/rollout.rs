@@ -365,11 +365,29 @@ mod tests {
             max_abs_diff(&buffer.log_probs, &by_current) > 1e-3,
             "the policies must differ for the test to mean anything"
         );
-        // One epoch of one minibatch: the KL it reports is measured before
-        // its step, so it is 0 exactly when the old log-probs are the
-        // current policy's, and not 0 with the acting policy's.
+        // One epoch of one minibatch; its figures are measured before its
+        // step. Plain overlap: the ratio is taken against the acting
+        // policy, so the KL it reports is not 0 (it would be 0 were the
+        // old log-probs the current policy's).
+        t.learner.config.overlap_decoupled = false;
         let stats = t.learner.update(&buffer, 0.25)?;
         assert!(stats.approx_kl > 1e-6, "approx KL {}", stats.approx_kl);
+        // Decoupled: the ratio starts at 1 (KL 0 against the policy before
+        // the update), and the acting policy's log-probs enter as weights:
+        // with advantages normalized to mean 0, the first loss -mean(w A)
+        // would be 0 were w all 1 (acting = current).
+        t.learner.config.overlap_decoupled = true;
+        let stats = t.learner.update(&buffer, 0.25)?;
+        assert!(
+            stats.approx_kl.abs() < 1e-9,
+            "approx KL {}",
+            stats.approx_kl
+        );
+        assert!(
+            stats.policy_loss.abs() > 1e-5,
+            "policy loss {}",
+            stats.policy_loss
+        );
         Ok(())
     }
 }
