@@ -15,7 +15,7 @@
 //! ppo, curriculum   the learner; the fidelity schedule
 //! physics_table     the measured step per task and N (`auto`)
 //! task, arm         tasks and their scenes; the discretized soft arm
-//! mujoco, fsutil    the FFI wrapper (the only unsafe code); atomic writes
+//! mujoco, fsutil    the FFI wrapper (the only module allowed unsafe_code); atomic writes
 //! ```
 #![deny(unsafe_code)]
 

@@ -1,27 +1,31 @@
 //! The training loop: CleanRL's PPO over a `VecEnv`, writing a run folder
 //! as it goes, checkpointing atomically and stopping cleanly on Ctrl-C.
 
+mod collect;
 mod episodes;
 mod rollout;
+mod run_loop;
 mod timing;
+mod yardstick;
+
+pub use run_loop::train;
 
 pub use crate::config::TrainConfig;
 pub use episodes::EpisodeTally;
 pub use rollout::WorkerTiming;
 pub use timing::TrainTiming;
 
-use rollout::{assemble, RolloutWorker};
+use rollout::RolloutWorker;
 
 use crate::config::Config;
-use crate::curriculum::{Schedule, StageProgress};
+use crate::curriculum::Schedule;
 use crate::env::{EnvModel, VecEnv};
 use crate::error::{Error, Result};
 use crate::fsutil;
 use crate::ppo::{CheckpointMeta, Learner, PpoError, RolloutBuffer};
 use crate::run::{draw_training, truncate_metrics, MetricsRow, MetricsWriter, RunDir, RunLock};
-use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -207,32 +211,6 @@ impl Trainer {
         Ok(trainer)
     }
 
-    /// Whether rollouts are collected by workers (see `ppo.rollout_workers`):
-    /// one env thread without overlap keeps the synchronous path, exactly.
-    fn uses_workers(config: &Config) -> bool {
-        config.ppo.overlap || (config.ppo.rollout_workers && config.train.env_threads > 1)
-    }
-
-    /// One worker per chunk of the current envs.
-    fn build_workers(&mut self) -> Result<()> {
-        self.workers.clear();
-        if !Self::uses_workers(&self.config) {
-            return Ok(());
-        }
-        let (n, chunks) = (self.vec.len(), self.vec.chunk_count());
-        let per = n.div_ceil(chunks);
-        for k in 0..chunks {
-            let envs = per.min(n - k * per);
-            self.workers.push(RolloutWorker::new(
-                &self.learner,
-                envs,
-                self.config.ppo.num_steps,
-                self.config.ppo.overlap,
-            )?);
-        }
-        Ok(())
-    }
-
     /// What a resumed run should tell the user (e.g. a discarded in-flight
     /// rollout), once.
     pub fn take_resume_note(&mut self) -> Option<String> {
@@ -325,90 +303,6 @@ impl Trainer {
             .iter_mut()
             .for_each(RolloutWorker::restart_episodes);
         Ok(())
-    }
-
-    /// Starts every worker on rollout `rollout` with the current policy.
-    fn begin_rollout(&mut self, rollout: u64) -> Result<()> {
-        let seed = self.config.train.seed;
-        for (k, w) in self.workers.iter_mut().enumerate() {
-            w.begin(&self.learner, seed, rollout, k)?;
-        }
-        Ok(())
-    }
-
-    /// Collects with the workers (blocking) and records the wall time.
-    fn collect_now(&mut self) -> Result<()> {
-        let t = Instant::now();
-        self.vec.run_chunks(&mut self.workers)?;
-        let wall = t.elapsed().as_secs_f64();
-        self.workers.iter_mut().for_each(|w| w.add_wall(wall));
-        self.timing.main_wait_s += wall;
-        Ok(())
-    }
-
-    /// The update on the workers' path; with overlap, collects the next
-    /// rollout while it learns.
-    fn run_update_workers(&mut self) -> Result<MetricsRow> {
-        let ppo = self.config.ppo.clone();
-        let t0 = Instant::now();
-        if !self.in_flight {
-            self.begin_rollout(self.update)?;
-            self.collect_now()?;
-        }
-        self.in_flight = false;
-        let rollout_s = t0.elapsed().as_secs_f64();
-        let ta = Instant::now();
-        let tally = assemble(
-            &self.workers,
-            &mut self.learner,
-            &mut self.buffer,
-            ppo.gamma,
-            ppo.gae_lambda,
-        )?;
-        self.timing.main_assemble_s += ta.elapsed().as_secs_f64();
-        let progress = self.update as f64 / self.total_updates as f64;
-        let last = self.update + 1 >= self.total_updates;
-        let stats = if ppo.overlap && !last {
-            // Rollout k+1 with the policy from before update k.
-            self.begin_rollout(self.update + 1)?;
-            let (vec, workers, learner, buffer) = (
-                &mut self.vec,
-                &mut self.workers,
-                &mut self.learner,
-                &self.buffer,
-            );
-            let tc = Instant::now();
-            let (collected, updated, update_s) = std::thread::scope(|s| {
-                let collector = s.spawn(move || -> Result<f64> {
-                    let t = Instant::now();
-                    vec.run_chunks(workers)?;
-                    Ok(t.elapsed().as_secs_f64())
-                });
-                let tu = Instant::now();
-                let updated = learner.update(buffer, progress);
-                let update_s = tu.elapsed().as_secs_f64();
-                let collected = collector.join().unwrap_or_else(|_| {
-                    Err(Error::Internal("a rollout worker thread panicked".into()))
-                });
-                (collected, updated, update_s)
-            });
-            let wall = collected?;
-            let stats = updated?;
-            self.workers.iter_mut().for_each(|w| w.add_wall(wall));
-            self.timing.main_update_s += update_s;
-            self.timing.main_update_cpu_s += stats.learner_cpu_s;
-            self.timing.main_wait_s += (tc.elapsed().as_secs_f64() - update_s).max(0.0);
-            self.in_flight = true;
-            stats
-        } else {
-            let stats = self.learner.update(&self.buffer, progress)?;
-            self.timing.main_update_s += stats.learner_time_s;
-            self.timing.main_update_cpu_s += stats.learner_cpu_s;
-            stats
-        };
-        let inference_s: f64 = self.workers.iter().map(|w| w.timing().inference_s).sum();
-        self.learner_s = inference_s + self.timing.main_update_s;
-        self.finish_row(&ppo, t0, rollout_s, tally, stats)
     }
 
     /// Collects one rollout, updates the policy and appends a metrics row.
@@ -537,60 +431,6 @@ impl Trainer {
         self.wall_offset_s + self.session.elapsed().as_secs_f64() - self.eval_session_s
     }
 
-    /// The top N the yardstick evaluates at.
-    pub fn eval_top_segments(&self) -> usize {
-        let stages = &self.config.curriculum.stages;
-        self.config
-            .train
-            .eval_segments
-            .or(stages.last().copied())
-            .unwrap_or(self.config.train.segments)
-    }
-
-    /// Evaluates the deterministic policy on the fixed evaluation episodes at
-    /// the top N and at the current N; returns the top-N report and the
-    /// current-N success. Does not touch the training state.
-    fn evaluate_now(&mut self) -> Result<(crate::eval::EvalReport, f64)> {
-        let start = Instant::now();
-        let top_n = self.eval_top_segments();
-        let model = match &self.eval_top_model {
-            Some(m) if m.segments == top_n => m.clone(),
-            _ => {
-                let m = EnvModel::build(&self.config, top_n)?;
-                self.eval_top_model = Some(m.clone());
-                m
-            }
-        };
-        let c = self.config.train.clone();
-        let learner = &mut self.learner;
-        let mut policy = |obs: &[f32]| -> Result<Vec<f32>> { Ok(learner.act(obs, true)?.actions) };
-        let top = crate::eval::evaluate_model(
-            model,
-            &self.config,
-            c.eval_episodes,
-            c.eval_seed,
-            c.env_threads,
-            &mut policy,
-        )?;
-        let current = if self.schedule.segments() == top_n {
-            top.success_rate
-        } else {
-            crate::eval::evaluate_model(
-                self.vec.env_model().clone(),
-                &self.config,
-                c.eval_episodes,
-                c.eval_seed,
-                c.env_threads,
-                &mut policy,
-            )?
-            .success_rate
-        };
-        let dt = start.elapsed().as_secs_f64();
-        self.eval_session_s += dt;
-        self.eval_wall_s += dt;
-        Ok((top, current))
-    }
-
     /// Writes a checkpoint of the current state (atomically) and prunes old ones.
     pub fn checkpoint(&self) -> Result<()> {
         let mut meta = CheckpointMeta {
@@ -686,112 +526,4 @@ pub fn redraw_plots(root: &Path) -> Result<PathBuf> {
     let path = run.plots_dir().join("training.png");
     draw_training(&rows, &plot_title(&config, &run), &path)?;
     Ok(path)
-}
-
-/// Trains `config` into `run`. A fresh run writes `config.yaml`; a resumed
-/// one reads its checkpoint and continues step count, metrics and schedule.
-pub fn train(config: &Config, run: &RunDir, opts: &TrainOptions) -> Result<TrainSummary> {
-    let mut t = Trainer::new(config, run, opts.resume)?;
-    if opts.announce {
-        let from = t.resumed_from().map_or(String::new(), |p| {
-            format!(" (resuming from {}, step {})", p.display(), t.step())
-        });
-        eprintln!(
-            "training {} for {} steps into {}{from}",
-            config.task,
-            config.train.total_steps,
-            run.root().display()
-        );
-    }
-    let bar = progress_bar(opts.progress, config.train.total_steps, t.step());
-    if let Some(note) = t.take_resume_note() {
-        bar.println(note);
-    }
-    let mut interrupted = false;
-    while !t.finished() {
-        let row = t.run_update()?;
-        bar.set_position(row.step.min(config.train.total_steps));
-        bar.set_message(format!(
-            "N={} {:.0} steps/s  return {:.1}  success {:.0}%",
-            row.segments,
-            row.steps_per_s,
-            row.mean_return,
-            100.0 * row.success_rate
-        ));
-        let switch = t.schedule.observe(StageProgress {
-            eval_top_success: row.eval_top_success,
-            eval_top_return: row.eval_top_return,
-            eval_current_success: row.eval_current_success,
-            ..StageProgress::training(row.step, row.mean_return, row.success_rate)
-        });
-        interrupted = opts.interrupt.load(Ordering::SeqCst);
-        let last = t.finished();
-        let u = t.updates();
-        if switch && !last {
-            if t.rollout_in_flight() {
-                bar.println(format!(
-                    "step {}: the rollout collected during the last update (N = {}) is dropped at the switch",
-                    row.step,
-                    t.schedule().segments()
-                ));
-            }
-            t.advance_stage()?;
-            bar.println(format!(
-                "step {}: stage {} -> N = {}",
-                row.step,
-                t.schedule().stage(),
-                t.schedule().segments()
-            ));
-        }
-        if last || interrupted || switch || u % config.train.checkpoint_every_updates == 0 {
-            t.checkpoint()?;
-        }
-        if last || interrupted || switch || u % config.train.plot_every_updates == 0 {
-            t.plot()?;
-        }
-        if interrupted {
-            if t.rollout_in_flight() {
-                bar.println(format!(
-                    "stopping at update {u}: the rollout collected during it is not kept \
-                     (--resume collects afresh)"
-                ));
-            }
-            break;
-        }
-    }
-    bar.finish_and_clear();
-    let session_s = t.session.elapsed().as_secs_f64();
-    Ok(TrainSummary {
-        steps: t.step(),
-        updates: t.updates(),
-        wall_s: t.wall_s(),
-        learner_share: if session_s > 0.0 {
-            t.learner_s / session_s
-        } else {
-            0.0
-        },
-        last: t
-            .history()
-            .iter()
-            .rev()
-            .find(|r| r.episodes > 0)
-            .or_else(|| t.history().last())
-            .cloned(),
-        interrupted,
-    })
-}
-
-fn progress_bar(show: bool, total: u64, at: u64) -> ProgressBar {
-    if !show {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::new(total);
-    let style = ProgressStyle::with_template(
-        "{elapsed_precise} [{bar:30}] {pos}/{len} steps (eta {eta}) {msg}",
-    )
-    .unwrap_or_else(|_| ProgressStyle::default_bar())
-    .progress_chars("=> ");
-    bar.set_style(style);
-    bar.set_position(at);
-    bar
 }
