@@ -389,7 +389,11 @@ pub fn measure_default(config: &Config, segments: usize, seeds: usize) -> Result
     Reference::new(config, segments, 0, seeds)?.judge(p.physics_dt_s, p.integrator)
 }
 
+mod across_n;
 mod sweep;
+pub use across_n::{
+    across_n, cheapest_within, AcrossNRow, ACROSS_N_MAX_ERROR_MM, ACROSS_N_MAX_RMS_MM,
+};
 pub use sweep::{check_divergence, fastest_faithful, sweep, DivergenceReport, SweepRow};
 
 /// The measured table behind `physics_dt_s: auto` lives below the config

@@ -168,11 +168,12 @@ fn run(cli: Cli) -> Result<()> {
             integrator,
             seed,
             sweep,
+            across_n,
             divergence,
             config,
         } => {
             let config = load_config(task, config.as_deref())?;
-            let mode = FidelityMode::from_flags(sweep, divergence, dt, integrator, seed)?;
+            let mode = FidelityMode::from_flags(sweep, across_n, divergence, dt, integrator, seed)?;
             out!("{}", run_fidelity(&config, segments, mode)?);
         }
         Command::Reachable {

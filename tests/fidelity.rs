@@ -155,3 +155,38 @@ fn options_report() {
         }
     }
 }
+
+/// The `low` arm's N: the arm converges in N, so the distance from the top N
+/// shrinks as N grows, and the cheapest N within a tenth (RMS) and a fifth
+/// (largest) of the success radius is picked (order of the candidates aside).
+/// For pushing the block's worst
+/// point rules out N=2, whose policies do not transfer to N=10.
+#[test]
+fn the_low_arm_is_the_cheapest_n_within_a_tenth_of_the_success_radius() {
+    let reach = Config::default_for(TaskKind::PlanarReach);
+    let rows = fidelity::across_n(&reach, 10, &[1, 2, 5], DEFAULT_SEEDS).unwrap();
+    assert_eq!(rows.len(), 3);
+    for pair in rows.windows(2) {
+        assert!(
+            pair[1].backbone_rms_mm < pair[0].backbone_rms_mm,
+            "the arm converges in N: {rows:?}"
+        );
+    }
+    assert!(rows.iter().all(|r| r.block_rms_mm.is_none()));
+    // Even N=1 (one hinge per actuator) stays within 1 / 2 mm on reaching.
+    assert!(rows.iter().all(|r| r.within), "{rows:?}");
+    assert_eq!(fidelity::cheapest_within(&reach, 10, &[5, 2]).unwrap(), 2);
+
+    let push = Config::default_for(TaskKind::BlockPush);
+    let rows = fidelity::across_n(&push, 10, &[2, 5], DEFAULT_SEEDS).unwrap();
+    let block_max = rows[0].block_max_mm.unwrap();
+    assert!(
+        block_max > fidelity::ACROSS_N_MAX_ERROR_MM,
+        "N=2 pushes the block {block_max} mm off the N=10 path at worst"
+    );
+    assert!(rows[1].within, "{rows:?}");
+    assert_eq!(fidelity::cheapest_within(&push, 10, &[2, 5]).unwrap(), 5);
+    // No coarser N at all: the top N itself.
+    assert_eq!(fidelity::cheapest_within(&push, 10, &[10]).unwrap(), 10);
+    assert!(fidelity::across_n(&push, 10, &[12], DEFAULT_SEEDS).is_err());
+}

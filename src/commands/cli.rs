@@ -254,6 +254,11 @@ pub enum Command {
         /// and benchmark the faithful ones (minutes at N=20).
         #[arg(long, conflicts_with_all = ["dt", "integrator"])]
         sweep: bool,
+        /// Judge every N below --segments (the top N) against it, each at the
+        /// config's own physics, and name the cheapest within a tenth of the
+        /// success radius (the `low` arm of `compare`).
+        #[arg(long, conflicts_with_all = ["dt", "integrator", "sweep"])]
+        across_n: bool,
         /// Run this many random episodes at the config's setting and count
         /// divergences.
         #[arg(long, value_name = "EPISODES", conflicts_with_all = ["dt", "integrator"])]

@@ -218,7 +218,17 @@ pub fn compare_from(dir: &Path) -> Result<CompareReport> {
         }
     }
     let groups = plan.groups();
-    write_tables(&base, top_n, &groups, &results, &unfinished, reference, dir)?;
+    let stages = super::compare_stages::stage_table(&all_rows, &groups);
+    write_tables(
+        &base,
+        top_n,
+        &groups,
+        &results,
+        &unfinished,
+        reference,
+        &stages,
+        dir,
+    )?;
     super::compare_plot::draw_compare(
         &groups,
         &all_rows,
@@ -267,6 +277,7 @@ fn pm(mean: f64, half: f64, scale: f64, unit: &str) -> String {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn write_tables(
     base: &Config,
     top_n: usize,
@@ -274,6 +285,7 @@ fn write_tables(
     results: &[ArmResult],
     unfinished: &[String],
     reference: Option<f64>,
+    stages: &str,
     out: &Path,
 ) -> Result<()> {
     let mut csv = String::from("arm,seed,wall_s");
@@ -404,6 +416,7 @@ fn write_tables(
         }
         md.push('\n');
     }
+    md.push_str(stages);
     md.push_str(
         "\nFigures: `top_success_vs_wall.png` (the yardstick), `return_vs_steps.png`, \
          `return_vs_wall.png`, `segments_vs_steps.png`.\n",

@@ -4,7 +4,7 @@
 
 use crate::config::Config;
 use crate::error::{Error, Result};
-use crate::fidelity::{self, FidelityReport, SweepRow, DEFAULT_SEEDS};
+use crate::fidelity::{self, AcrossNRow, FidelityReport, SweepRow, DEFAULT_SEEDS};
 use crate::mujoco::Integrator;
 use indicatif::ProgressBar;
 
@@ -22,6 +22,9 @@ pub enum FidelityMode {
     },
     /// Every step dividing the action time with every integrator.
     Sweep,
+    /// Every coarser N against this one (the top N), each with the config's
+    /// own physics, and the cheapest within a tenth of the success radius.
+    AcrossN,
     /// The config's setting at this N over this many random episodes.
     Divergence {
         /// Episodes to run.
@@ -36,18 +39,20 @@ impl FidelityMode {
     /// one setting (`--dt`, `--integrator`).
     pub fn from_flags(
         sweep: bool,
+        across_n: bool,
         divergence: Option<usize>,
         dt_s: Option<f64>,
         integrator: Option<Integrator>,
         seed: u64,
     ) -> Result<FidelityMode> {
-        match (sweep, divergence) {
-            (true, Some(_)) => Err(Error::Usage(
-                "--sweep and --divergence are separate runs: give one".into(),
+        match (sweep, across_n, divergence) {
+            (true, true, _) | (true, _, Some(_)) | (_, true, Some(_)) => Err(Error::Usage(
+                "--sweep, --across-n and --divergence are separate runs: give one".into(),
             )),
-            (true, None) => Ok(FidelityMode::Sweep),
-            (false, Some(episodes)) => Ok(FidelityMode::Divergence { episodes, seed }),
-            (false, None) => Ok(FidelityMode::One {
+            (true, false, None) => Ok(FidelityMode::Sweep),
+            (false, true, None) => Ok(FidelityMode::AcrossN),
+            (false, false, Some(episodes)) => Ok(FidelityMode::Divergence { episodes, seed }),
+            (false, false, None) => Ok(FidelityMode::One {
                 dt_s,
                 integrator,
                 seed,
@@ -155,6 +160,23 @@ pub fn run_fidelity(config: &Config, segments: usize, mode: FidelityMode) -> Res
             out.push_str(&json(&best)?);
             Ok(out)
         }
+        FidelityMode::AcrossN => {
+            let candidates: Vec<usize> = (1..segments).collect();
+            if candidates.is_empty() {
+                return Err(Error::Usage(
+                    "--across-n: --segments is the top N and must be at least 2".into(),
+                ));
+            }
+            let spinner = ProgressBar::new_spinner().with_message(format!(
+                "{} N=1..{} against N={segments}",
+                config.task,
+                segments - 1
+            ));
+            spinner.enable_steady_tick(std::time::Duration::from_millis(200));
+            let rows = fidelity::across_n(config, segments, &candidates, DEFAULT_SEEDS)?;
+            spinner.finish_and_clear();
+            across_n_table(&rows, segments)
+        }
         FidelityMode::Divergence { episodes, seed } => {
             if episodes == 0 {
                 return Err(Error::Usage(
@@ -177,6 +199,37 @@ pub fn run_fidelity(config: &Config, segments: usize, mode: FidelityMode) -> Res
             ))
         }
     }
+}
+
+fn across_n_table(rows: &[AcrossNRow], top: usize) -> Result<String> {
+    let mut out = format!(
+        "| N | backbone RMS / max vs N={top} (mm) | block RMS / max (mm) | within {} / {} mm |\n\
+         |---|---|---|---|\n",
+        fidelity::ACROSS_N_MAX_RMS_MM,
+        fidelity::ACROSS_N_MAX_ERROR_MM
+    );
+    for r in rows {
+        let block = match (r.block_rms_mm, r.block_max_mm) {
+            (Some(a), Some(b)) => format!("{a:.3} / {b:.3}"),
+            _ => "-".into(),
+        };
+        out.push_str(&format!(
+            "| {} | {:.3} / {:.3} | {block} | {} |\n",
+            r.segments,
+            r.backbone_rms_mm,
+            r.backbone_max_mm,
+            if r.within { "yes" } else { "no" }
+        ));
+    }
+    for r in rows {
+        out.push_str(&json(r)?);
+        out.push('\n');
+    }
+    let cheapest = rows.iter().find(|r| r.within).map_or(top, |r| r.segments);
+    out.push_str(&json(
+        &serde_json::json!({"cheapest_within": cheapest, "top_segments": top}),
+    )?);
+    Ok(out)
 }
 
 /// A step in ms with at most three decimals (10/3 ms prints as 3.333).

@@ -6,6 +6,7 @@ pub mod cli;
 pub mod compare;
 mod compare_levels;
 mod compare_plot;
+mod compare_stages;
 pub mod eval;
 pub mod export;
 pub mod fidelity;

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 /// One update's figures. Episode figures are over the episodes that ended
 /// during the update's rollout (NaN when none did).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct MetricsRow {
     /// Environment steps so far (all envs).
     pub step: u64,

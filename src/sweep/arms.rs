@@ -3,7 +3,11 @@
 //! is one row of [`ARMS`].
 
 use crate::config::Config;
+use crate::error::Result;
 use serde_yaml::Value;
+
+/// What an arm sets: dotted config paths and their values.
+pub type Overrides = Vec<(&'static str, Value)>;
 
 /// One arm: a name and the config fields it sets (dotted paths).
 #[derive(Debug, Clone, Copy)]
@@ -12,8 +16,9 @@ pub struct Arm {
     pub name: &'static str,
     /// One line for `--help` and error messages.
     pub about: &'static str,
-    /// The overrides it applies on top of the sweep's config.
-    pub overrides: fn(&Config) -> Vec<(&'static str, Value)>,
+    /// The overrides it applies on top of the sweep's config (the `low` arm
+    /// measures the arm across N to find its N, which can fail).
+    pub overrides: fn(&Config) -> Result<Overrides>,
 }
 
 /// Every arm, in the order tables list them.
@@ -24,7 +29,7 @@ pub const ARMS: &[Arm] = &[
     Arm { name: "fixed", about: "the curriculum with the fixed rule (curriculum.stage_fractions)", overrides: fixed },
     Arm { name: "adaptive", about: "the curriculum with the adaptive rule (success or return plateau)", overrides: adaptive },
     Arm { name: "gap", about: "the curriculum with the transfer-gap rule (top-N vs current-N success)", overrides: gap },
-    Arm { name: "low", about: "curriculum off, constant N at its first stage, judged at the top N", overrides: low },
+    Arm { name: "low", about: "curriculum off, constant N at the cheapest stage within a tenth of the success radius of the top N (fidelity --across-n), judged at the top N", overrides: low },
 ];
 
 /// The arm called `name`.
@@ -47,50 +52,51 @@ pub fn top_n(config: &Config) -> usize {
         .unwrap_or(config.train.segments)
 }
 
-fn curriculum(_: &Config) -> Vec<(&'static str, Value)> {
-    vec![("curriculum.enabled", Value::Bool(true))]
+fn curriculum(_: &Config) -> Result<Overrides> {
+    Ok(vec![("curriculum.enabled", Value::Bool(true))])
 }
 
-fn constant(config: &Config) -> Vec<(&'static str, Value)> {
+fn constant_at(segments: usize) -> Overrides {
     vec![
         ("curriculum.enabled", Value::Bool(false)),
-        ("train.segments", Value::from(top_n(config) as u64)),
+        ("train.segments", Value::from(segments as u64)),
     ]
 }
 
-fn rule(name: &str) -> Vec<(&'static str, Value)> {
+fn constant(config: &Config) -> Result<Overrides> {
+    Ok(constant_at(top_n(config)))
+}
+
+fn rule(name: &str) -> Overrides {
     vec![
         ("curriculum.enabled", Value::Bool(true)),
         ("curriculum.rule", Value::from(name)),
     ]
 }
 
-fn fixed(_: &Config) -> Vec<(&'static str, Value)> {
-    rule("fixed")
+fn fixed(_: &Config) -> Result<Overrides> {
+    Ok(rule("fixed"))
 }
 
-fn adaptive(_: &Config) -> Vec<(&'static str, Value)> {
-    rule("adaptive")
+fn adaptive(_: &Config) -> Result<Overrides> {
+    Ok(rule("adaptive"))
 }
 
-fn gap(config: &Config) -> Vec<(&'static str, Value)> {
+fn gap(config: &Config) -> Result<Overrides> {
     let mut o = rule("gap");
     if config.train.eval_every_steps == 0 {
         // The gap rule decides at evaluations.
         o.push(("train.eval_every_steps", Value::from(100_000u64)));
     }
-    o
+    Ok(o)
 }
 
-fn low(config: &Config) -> Vec<(&'static str, Value)> {
-    let first = config
-        .curriculum
-        .stages
-        .first()
-        .copied()
-        .unwrap_or(config.train.segments);
-    vec![
-        ("curriculum.enabled", Value::Bool(false)),
-        ("train.segments", Value::from(first as u64)),
-    ]
+/// The cheapest curriculum stage whose arm stays within a tenth (RMS) and a
+/// fifth (largest) of the success radius of the top N's under the same
+/// actions. A policy can hardly tell such arms apart, so this is the N at
+/// which training alone might do as well, judged at the top N.
+fn low(config: &Config) -> Result<Overrides> {
+    let top = top_n(config);
+    let n = crate::fidelity::cheapest_within(config, top, &config.curriculum.stages)?;
+    Ok(constant_at(n))
 }

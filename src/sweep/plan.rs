@@ -150,15 +150,20 @@ impl Plan {
         };
         let text = serde_yaml::to_string(&plan.config).unwrap_or_default();
         let shared = Config::from_yaml_over_defaults(plan.task, &text, "file given with --config")?;
+        // Once per arm: the `low` arm measures the arm at every N for its.
+        let mut arm_overrides = Vec::with_capacity(request.arms.len());
+        for name in &request.arms {
+            let a = arms::arm(name).ok_or_else(|| usage(format!("--arms: unknown arm {name}")))?;
+            let overrides: BTreeMap<String, Value> = (a.overrides)(&shared)?
+                .into_iter()
+                .map(|(k, v)| (k.to_string(), v))
+                .collect();
+            arm_overrides.push(overrides);
+        }
         for seed in 0..request.seeds {
             for combo in grid::combinations(&request.grid) {
-                for name in &request.arms {
-                    let a = arms::arm(name)
-                        .ok_or_else(|| usage(format!("--arms: unknown arm {name}")))?;
-                    let overrides = (a.overrides)(&shared)
-                        .into_iter()
-                        .map(|(k, v)| (k.to_string(), v))
-                        .collect();
+                for (name, overrides) in request.arms.iter().zip(&arm_overrides) {
+                    let overrides = overrides.clone();
                     let mut run = name.clone();
                     for (field, value) in &combo {
                         let last = field.rsplit('.').next().unwrap_or(field);

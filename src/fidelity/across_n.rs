@@ -1,0 +1,171 @@
+//! How far a coarse arm is from the top N: the same seeded episodes stepped
+//! at every N with the config's own physics, the coarse arm's backbone (and,
+//! pushing, the block) compared with the top N's. The cheapest N within a
+//! tenth of the success radius is the one a "low" arm trains at: a policy
+//! cannot tell two arms apart by less than that, so if training there does
+//! as well when judged at the top N, the top N is not worth its cost.
+//!
+//! Unlike the step judge above (a setting against 0.1 ms at the same N),
+//! both sides here run the physics training uses; the backbone is sampled at
+//! the same 20 points along the arm whatever N is, so the paths compare
+//! point by point.
+
+use super::{errors_mm, random_actions, run_path, with_physics, PUSHES, SEED_TRIES};
+use crate::config::Config;
+use crate::env::EnvModel;
+use crate::error::{Error, Result};
+use crate::task::reward::SUCCESS_DISTANCE_CM;
+use crate::task::TaskKind;
+use serde::Serialize;
+use std::sync::Arc;
+
+/// Tolerance on the backbone's and the block's RMS distance from the top N,
+/// mm: a tenth of the 1 cm success radius.
+pub const ACROSS_N_MAX_RMS_MM: f64 = SUCCESS_DISTANCE_CM * MM_PER_CM / 10.0;
+/// Tolerance on their largest distance, mm: a fifth of the success radius
+/// (the pair the step judge uses for the block). RMS alone would pass N=2
+/// for pushing (block 0.97 mm RMS but 2.6 mm at its worst vs N=10), whose
+/// policies do not transfer.
+pub const ACROSS_N_MAX_ERROR_MM: f64 = SUCCESS_DISTANCE_CM * MM_PER_CM / 5.0;
+
+const MM_PER_CM: f64 = 10.0;
+
+/// One N against the top N.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct AcrossNRow {
+    /// Task name.
+    pub task: String,
+    /// Segments per actuator of the coarse arm.
+    pub segments: usize,
+    /// The arm it is compared with.
+    pub top_segments: usize,
+    /// RMS distance of the 20 backbone points over all action steps, mm
+    /// (worst seed).
+    pub backbone_rms_mm: f64,
+    /// Largest distance of a backbone point at any step, mm (worst seed).
+    pub backbone_max_mm: f64,
+    /// Pushing: RMS distance of the block centre until the top N's block
+    /// tips, mm (worst push).
+    pub block_rms_mm: Option<f64>,
+    /// Pushing: largest block distance in that window, mm (worst push).
+    pub block_max_mm: Option<f64>,
+    /// Whether the RMS and largest distances are within
+    /// [`ACROSS_N_MAX_RMS_MM`] and [`ACROSS_N_MAX_ERROR_MM`].
+    pub within: bool,
+}
+
+/// The config as both sides run it: its own physics at each N, with no start
+/// noise and no episode end (the same start, the whole action sequence).
+fn as_trained(config: &Config, segments: usize) -> Config {
+    let p = config.physics_for(segments);
+    with_physics(config, p.physics_dt_s, p.integrator)
+}
+
+/// The top N's paths: random episodes (pushing: those that leave the block
+/// alone) and the scripted pushes with their compared windows.
+struct TopPaths {
+    episodes: Vec<(Vec<[f32; 4]>, Vec<[f64; 2]>)>,
+    pushes: Vec<(Vec<[f32; 4]>, Vec<[f64; 2]>, usize)>,
+}
+
+fn top_paths(config: &Config, top: usize, seeds: usize) -> Result<TopPaths> {
+    let c = as_trained(config, top);
+    c.validate()?;
+    let model = Arc::new(EnvModel::build(&c, top)?);
+    let steps = config.env.episode_steps;
+    let pushing = config.task == TaskKind::BlockPush;
+    let tries = if pushing { seeds * SEED_TRIES } else { seeds };
+    let mut episodes = Vec::new();
+    for seed in 0..tries as u64 {
+        if episodes.len() == seeds {
+            break;
+        }
+        let actions = random_actions(seed, steps);
+        let path = run_path(&model, &actions, pushing)?;
+        if pushing && path.block_moved() {
+            continue;
+        }
+        episodes.push((actions, path.backbone));
+    }
+    if episodes.is_empty() {
+        return Err(Error::Usage(format!(
+            "fidelity: every one of seeds 0..{tries} touches the block at N={top}"
+        )));
+    }
+    let mut pushes = Vec::new();
+    if pushing {
+        for push in PUSHES {
+            let actions = vec![push; steps];
+            let path = run_path(&model, &actions, false)?;
+            let window = path
+                .tilt_rad
+                .iter()
+                .position(|&t| t > super::BLOCK_TIP_RAD)
+                .unwrap_or(path.block.len());
+            pushes.push((actions, path.block, window));
+        }
+    }
+    Ok(TopPaths { episodes, pushes })
+}
+
+/// Every N in `candidates` (below `top`) against `top`, in the order given.
+pub fn across_n(
+    config: &Config,
+    top: usize,
+    candidates: &[usize],
+    seeds: usize,
+) -> Result<Vec<AcrossNRow>> {
+    if let Some(&n) = candidates.iter().find(|&&n| n == 0 || n >= top) {
+        return Err(Error::Usage(format!(
+            "fidelity: a coarse N must lie in 1..{top} (below the top N), got {n}"
+        )));
+    }
+    let reference = top_paths(config, top, seeds.max(1))?;
+    let mut rows = Vec::with_capacity(candidates.len());
+    for &n in candidates {
+        let c = as_trained(config, n);
+        c.validate()?;
+        let model = Arc::new(EnvModel::build(&c, n)?);
+        let (mut rms, mut max) = (0.0f64, 0.0f64);
+        for (actions, top_backbone) in &reference.episodes {
+            let path = run_path(&model, actions, false)?;
+            let (r, m) = errors_mm(&path.backbone, top_backbone);
+            rms = rms.max(r);
+            max = max.max(m);
+        }
+        let (mut block_rms, mut block_max) = (None, None);
+        for (actions, top_block, window) in &reference.pushes {
+            let path = run_path(&model, actions, false)?;
+            let w = (*window).min(path.block.len());
+            let (r, m) = errors_mm(&path.block[..w], &top_block[..w]);
+            block_rms = Some(block_rms.map_or(r, |x: f64| x.max(r)));
+            block_max = Some(block_max.map_or(m, |x: f64| x.max(m)));
+        }
+        let within = rms <= ACROSS_N_MAX_RMS_MM
+            && max <= ACROSS_N_MAX_ERROR_MM
+            && block_rms.is_none_or(|b| b <= ACROSS_N_MAX_RMS_MM)
+            && block_max.is_none_or(|b| b <= ACROSS_N_MAX_ERROR_MM);
+        rows.push(AcrossNRow {
+            task: config.task.name().into(),
+            segments: n,
+            top_segments: top,
+            backbone_rms_mm: rms,
+            backbone_max_mm: max,
+            block_rms_mm: block_rms,
+            block_max_mm: block_max,
+            within,
+        });
+    }
+    Ok(rows)
+}
+
+/// The cheapest N of `candidates` (ascending cost = ascending N) within a
+/// tenth (RMS) and a fifth (largest) of the success radius of `top`; `top`
+/// itself when none is.
+pub fn cheapest_within(config: &Config, top: usize, candidates: &[usize]) -> Result<usize> {
+    let mut sorted: Vec<usize> = candidates.iter().copied().filter(|&n| n < top).collect();
+    sorted.sort_unstable();
+    sorted.dedup();
+    let rows = across_n(config, top, &sorted, super::DEFAULT_SEEDS)?;
+    Ok(rows.iter().find(|r| r.within).map_or(top, |r| r.segments))
+}
