@@ -10,7 +10,9 @@
 //! the same 20 points along the arm whatever N is, so the paths compare
 //! point by point.
 
-use super::{errors_mm, random_actions, run_path, with_physics, PUSHES, SEED_TRIES};
+use super::{
+    errors_mm, random_actions, run_path, with_physics, Episode, PushRef, PUSHES, SEED_TRIES,
+};
 use crate::config::Config;
 use crate::env::EnvModel;
 use crate::error::{Error, Result};
@@ -64,8 +66,8 @@ fn as_trained(config: &Config, segments: usize) -> Config {
 /// The top N's paths: random episodes (pushing: those that leave the block
 /// alone) and the scripted pushes with their compared windows.
 struct TopPaths {
-    episodes: Vec<(Vec<[f32; 4]>, Vec<[f64; 2]>)>,
-    pushes: Vec<(Vec<[f32; 4]>, Vec<[f64; 2]>, usize)>,
+    episodes: Vec<Episode>,
+    pushes: Vec<PushRef>,
 }
 
 fn top_paths(config: &Config, top: usize, seeds: usize) -> Result<TopPaths> {
@@ -102,7 +104,11 @@ fn top_paths(config: &Config, top: usize, seeds: usize) -> Result<TopPaths> {
                 .iter()
                 .position(|&t| t > super::BLOCK_TIP_RAD)
                 .unwrap_or(path.block.len());
-            pushes.push((actions, path.block, window));
+            pushes.push(PushRef {
+                actions,
+                block: path.block,
+                window,
+            });
         }
     }
     Ok(TopPaths { episodes, pushes })
@@ -134,10 +140,10 @@ pub fn across_n(
             max = max.max(m);
         }
         let (mut block_rms, mut block_max) = (None, None);
-        for (actions, top_block, window) in &reference.pushes {
-            let path = run_path(&model, actions, false)?;
-            let w = (*window).min(path.block.len());
-            let (r, m) = errors_mm(&path.block[..w], &top_block[..w]);
+        for push in &reference.pushes {
+            let path = run_path(&model, &push.actions, false)?;
+            let w = push.window.min(path.block.len());
+            let (r, m) = errors_mm(&path.block[..w], &push.block[..w]);
             block_rms = Some(block_rms.map_or(r, |x: f64| x.max(r)));
             block_max = Some(block_max.map_or(m, |x: f64| x.max(m)));
         }
