@@ -101,6 +101,49 @@ impl Normalizer {
     }
 }
 
+/// Mean wall time to a level over some runs, where a run that never reached
+/// it counts with its whole wall time (so the mean is then a lower bound).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Censored {
+    /// Every run reached the level: mean and 95 % half-width.
+    Exact(f64, f64),
+    /// Some did not: a lower bound on the mean, runs that reached, runs.
+    AtLeast(f64, usize, usize),
+    /// No runs.
+    Empty,
+}
+
+fn censored_wall(runs: &[&ArmResult], level: usize) -> Censored {
+    if runs.is_empty() {
+        return Censored::Empty;
+    }
+    let reached = runs
+        .iter()
+        .filter(|r| r.wall_to_level_s[level].is_some())
+        .count();
+    let ws: Vec<f64> = runs
+        .iter()
+        .map(|r| r.wall_to_level_s[level].unwrap_or(r.wall_s))
+        .collect();
+    let (m, h) = mean_ci95(&ws);
+    if reached == runs.len() {
+        Censored::Exact(m, h)
+    } else {
+        Censored::AtLeast(m, reached, runs.len())
+    }
+}
+
+/// An arm's mean wall time to a level over the constant arm's: exact, or a
+/// bound when either side has runs that never reached it.
+fn ratio_text(arm: Censored, constant: Censored) -> String {
+    match (arm, constant) {
+        (Censored::Exact(a, _), Censored::Exact(c, _)) => format!("{:.2}x", a / c),
+        (Censored::Exact(a, _), Censored::AtLeast(c, ..)) => format!("≤ {:.2}x", a / c),
+        (Censored::AtLeast(a, ..), Censored::Exact(c, _)) => format!("≥ {:.2}x", a / c),
+        _ => "-".into(),
+    }
+}
+
 fn fmt_opt(x: Option<f64>) -> String {
     x.map_or("not reached".into(), |v| format!("{v:.0}"))
 }
@@ -333,7 +376,9 @@ fn write_tables(
             "Levels: {levels_txt} of the constant arm's final mean top-N success ({}), reached by the \
              top-N evaluation during training (fixed episodes, deterministic actions). Wall times are \
              training time; the evaluations are excluded, except for the gap rule, which decides on \
-             them and pays for them. Intervals: 95 % over seeds (t).\n\n",
+             them and pays for them. Intervals: 95 % over seeds (t). A run that never reached a level \
+             counts with its whole wall time: the mean is then a lower bound (≥), and a ratio \
+             against such a constant arm an upper bound (≤).\n\n",
             pct(r)
         )),
         None => md.push_str(
@@ -355,14 +400,10 @@ fn write_tables(
         }
         md.push_str(&format!(" {} |\n", pct(r.final_success_top_n)));
     }
-    let constant_walls = |k: usize| -> Option<Vec<f64>> {
-        let rs: Vec<&ArmResult> = results
-            .iter()
-            .filter(|r| r.arm_name == "constant")
-            .collect();
-        let ws: Vec<f64> = rs.iter().filter_map(|r| r.wall_to_level_s[k]).collect();
-        (!rs.is_empty() && ws.len() == rs.len()).then_some(ws)
-    };
+    let constant_runs: Vec<&ArmResult> = results
+        .iter()
+        .filter(|r| r.arm_name == "constant")
+        .collect();
     let constant_success: Vec<f64> = results
         .iter()
         .filter(|r| r.arm_name == "constant")
@@ -379,17 +420,16 @@ fn write_tables(
         let rs: Vec<&ArmResult> = results.iter().filter(|r| &r.arm == arm).collect();
         md.push_str(&format!("| {arm} | {} |", rs.len()));
         for k in 0..LEVELS.len() {
-            let ws: Vec<f64> = rs.iter().filter_map(|r| r.wall_to_level_s[k]).collect();
-            if ws.len() < rs.len() || ws.is_empty() {
-                md.push_str(&format!(" {} of {} reached | - |", ws.len(), rs.len()));
-                continue;
-            }
-            let (m, h) = mean_ci95(&ws);
-            let ratio = constant_walls(k).map(|cw| m / mean_ci95(&cw).0);
+            let arm_wall = censored_wall(&rs, k);
+            let constant_wall = censored_wall(&constant_runs, k);
+            let wall = match arm_wall {
+                Censored::Exact(m, h) => pm(m, h, 1.0, ""),
+                Censored::AtLeast(m, reached, n) => format!("≥ {m:.0} ({reached} of {n} reached)"),
+                Censored::Empty => "-".into(),
+            };
             md.push_str(&format!(
-                " {} | {} |",
-                pm(m, h, 1.0, ""),
-                ratio.map_or("-".into(), |q| format!("{q:.2}x"))
+                " {wall} | {} |",
+                ratio_text(arm_wall, constant_wall)
             ));
         }
         let succ: Vec<f64> = rs.iter().map(|r| r.final_success_top_n).collect();
@@ -428,4 +468,45 @@ fn write_tables(
         ));
     }
     fsutil::write_atomic(&out.join("compare.md"), md.as_bytes())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(arm: &str, wall_s: f64, to_level: Option<f64>) -> ArmResult {
+        ArmResult {
+            arm: arm.into(),
+            arm_name: arm.into(),
+            seed: 0,
+            wall_s,
+            wall_to_level_s: vec![to_level],
+            steps_to_level: vec![None],
+            final_success_top_n: 0.7,
+            final_return_top_n: 0.0,
+            cross_success: Vec::new(),
+            run: PathBuf::new(),
+        }
+    }
+
+    #[test]
+    fn a_constant_arm_that_never_reaches_a_level_bounds_the_ratio() {
+        let constant = [
+            run("constant", 200.0, Some(100.0)),
+            run("constant", 220.0, None),
+        ];
+        let fixed = [
+            run("fixed", 100.0, Some(40.0)),
+            run("fixed", 90.0, Some(20.0)),
+        ];
+        let c = censored_wall(&constant.iter().collect::<Vec<_>>(), 0);
+        let f = censored_wall(&fixed.iter().collect::<Vec<_>>(), 0);
+        // The unreached run counts with its whole wall time: a lower bound.
+        assert_eq!(c, Censored::AtLeast(160.0, 1, 2));
+        assert!(matches!(f, Censored::Exact(m, _) if (m - 30.0).abs() < 1e-12));
+        assert_eq!(ratio_text(f, c), "≤ 0.19x");
+        assert_eq!(ratio_text(c, f), "≥ 5.33x");
+        assert_eq!(ratio_text(c, c), "-");
+        assert_eq!(censored_wall(&[], 0), Censored::Empty);
+    }
 }
