@@ -62,7 +62,7 @@ ppo:
   overlap_decoupled: true        # with overlap: clip against the policy before the update, weight by its ratio to the acting one
 
 train:
-  total_steps: 1000000            # env steps to train (--steps)
+  total_steps: 2500000          # env steps to train (--steps); ~2 min with the curriculum (EXPERIMENTS.md)
   segments: 5                    # segments per actuator at one fidelity (--segments)
   env_threads: 2                 # env worker threads (--threads); the learner uses one between rollouts
   seed: 0                        # seed (--seed)
@@ -77,14 +77,17 @@ train:
 # The fidelity curriculum (the thesis's schedule). `train --segments N` turns it off.
 curriculum:
   enabled: true                  # train through the stages when --segments is not given
-  stages: [2, 4, 5, 8, 10, 15]   # segments per actuator of each stage, rising
-  rule: adaptive                 # fixed | adaptive | gap (transfer gap, needs eval_every_steps)
-  stage_fractions: [1, 1, 1, 1, 1, 3]  # fixed rule: share of the step budget per stage
+  # Measured (EXPERIMENTS.md, issue 13; 5 seeds, 2.5M steps, judged at N=15): `fixed` with 80 %
+  # of the budget at N=2 and N=5 reaches 90 % of constant N=15's final success in <= 0.24x its
+  # wall time and ends 9 +- 7 points higher (79 % vs 70 % at N=15); `gap` 80 %, <= 0.29x.
+  stages: [2, 5, 15]             # segments per actuator of each stage, rising
+  rule: fixed                    # fixed | adaptive | gap (transfer gap, needs eval_every_steps)
+  stage_fractions: [4, 4, 2]     # fixed rule: share of the step budget per stage (40/40/20 %)
   success_threshold: 0.6         # adaptive: smoothed training success that ends a stage
   window_updates: 5              # adaptive: updates averaged for success and plateau (16k steps)
   plateau_min_gain: 20.0         # adaptive: smoothed return gain (per window) below which a stage has plateaued
-  min_stage_fraction: 0.03       # adaptive/gap: shortest stage, fraction of the budget
-  max_stage_fraction: 0.12       # adaptive/gap: longest non-final stage, fraction of the budget
+  min_stage_fraction: 0.05       # adaptive/gap: shortest stage, fraction of the budget
+  max_stage_fraction: 0.45       # adaptive/gap: longest non-final stage, fraction of the budget
   gap_tolerance: 0.1             # gap: leave when current-N success exceeds top-N success by this
   gap_patience_evals: 3          # gap: evaluations over which the top-N return must improve
   gap_plateau_min_gain: 100.0    # gap: top-N return gain (best of the last evals) below which to leave

@@ -10,6 +10,7 @@
 //! fidelity          measuring physics steps (fills physics_table by hand)
 //! env               environments on a compiled scene; env speed (bench)
 //! scene             the MJCF text of a task at N under a config
+//! transfer          measured transfer across N (train's advice at a costly N)
 //! config            run configuration (config/train.rs: the train section)
 //! run, record       run folders (with their lock); MCAP recordings
 //! ppo, curriculum   the learner; the fidelity schedule
@@ -38,5 +39,6 @@ pub mod scene;
 pub mod sweep;
 pub mod task;
 pub mod train;
+pub mod transfer;
 
 pub use error::{Error, Result};

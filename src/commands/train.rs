@@ -97,6 +97,9 @@ pub fn run_train(args: &TrainArgs) -> Result<TrainReport> {
                 PathBuf::from("runs").join(format!("{}-{}", task.name(), utc_timestamp()))
             });
             config.validate()?;
+            if let Some(note) = crate::transfer::advice(&config) {
+                eprintln!("{note}");
+            }
             (config, RunDir::create(&out)?)
         }
     };

@@ -80,3 +80,87 @@ entries:
     curriculum.enabled: true
     curriculum.rule: gap
   run: gap-seed1
+- index: 8
+  arm: constant
+  seed: 2
+  overrides:
+    curriculum.enabled: false
+    train.segments: 15
+  run: constant-seed2
+- index: 9
+  arm: low
+  seed: 2
+  overrides:
+    curriculum.enabled: false
+    train.segments: 2
+  run: low-seed2
+- index: 10
+  arm: fixed
+  seed: 2
+  overrides:
+    curriculum.enabled: true
+    curriculum.rule: fixed
+  run: fixed-seed2
+- index: 11
+  arm: gap
+  seed: 2
+  overrides:
+    curriculum.enabled: true
+    curriculum.rule: gap
+  run: gap-seed2
+- index: 12
+  arm: constant
+  seed: 3
+  overrides:
+    curriculum.enabled: false
+    train.segments: 15
+  run: constant-seed3
+- index: 13
+  arm: low
+  seed: 3
+  overrides:
+    curriculum.enabled: false
+    train.segments: 2
+  run: low-seed3
+- index: 14
+  arm: fixed
+  seed: 3
+  overrides:
+    curriculum.enabled: true
+    curriculum.rule: fixed
+  run: fixed-seed3
+- index: 15
+  arm: gap
+  seed: 3
+  overrides:
+    curriculum.enabled: true
+    curriculum.rule: gap
+  run: gap-seed3
+- index: 16
+  arm: constant
+  seed: 4
+  overrides:
+    curriculum.enabled: false
+    train.segments: 15
+  run: constant-seed4
+- index: 17
+  arm: low
+  seed: 4
+  overrides:
+    curriculum.enabled: false
+    train.segments: 2
+  run: low-seed4
+- index: 18
+  arm: fixed
+  seed: 4
+  overrides:
+    curriculum.enabled: true
+    curriculum.rule: fixed
+  run: fixed-seed4
+- index: 19
+  arm: gap
+  seed: 4
+  overrides:
+    curriculum.enabled: true
+    curriculum.rule: gap
+  run: gap-seed4
