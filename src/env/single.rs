@@ -148,6 +148,13 @@ impl Env {
         self.step_in_episode
     }
 
+    /// Reward, distance and success as of the last observation (a reset's
+    /// too, which [`StepInfo`] does not cover): what bindings report after
+    /// `reset`.
+    pub fn evaluation(&self) -> Evaluation {
+        self.last
+    }
+
     /// Diverged episodes so far.
     pub fn divergences(&self) -> u64 {
         self.divergences

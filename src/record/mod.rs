@@ -19,8 +19,8 @@ mod writer;
 pub use frame::{BlockPose, SceneFrame, StateRecord};
 pub use reader::{read_recording, EpisodeRecording, Recording};
 pub use render::{
-    render_recording, RenderOptions, RenderSummary, FILMSTRIP_COLUMNS, FILMSTRIP_PANEL_PX,
-    FILMSTRIP_ROWS, FILMSTRIP_SIZE_PX, FRAME_SIZE_PX,
+    render_frame_rgb, render_recording, RenderOptions, RenderSummary, FILMSTRIP_COLUMNS,
+    FILMSTRIP_PANEL_PX, FILMSTRIP_ROWS, FILMSTRIP_SIZE_PX, FRAME_SIZE_PX,
 };
 pub use scene::{
     ARM_ENTITY, BLOCK_ENTITY, FLOOR_ENTITY, SCENE_TOPIC, TARGET_ENTITY, TIP_ENTITY, WORLD_FRAME,

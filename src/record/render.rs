@@ -10,7 +10,7 @@
 
 use super::filmstrip::draw_filmstrip;
 use super::view::{block_outline, fit_window, Plane, Window};
-use super::{EpisodeRecording, RecordError, Recording};
+use super::{EpisodeRecording, RecordError, Recording, SceneFrame};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -131,6 +131,58 @@ fn draw_frame(
     path: &Path,
 ) -> Result<(), String> {
     let root = BitMapBackend::new(path, FRAME_SIZE_PX).into_drawing_area();
+    draw_frame_on(&root, rec, ep, plane, index, &[])?;
+    root.present().map_err(text)
+}
+
+/// One frame of step `index` of the episode at position `episode`, drawn
+/// as [`render_recording`] draws its frames but into memory: an RGB image
+/// of [`FRAME_SIZE_PX`], row-major, 3 bytes a pixel. The window holds the
+/// episode's frames and `also_fit` (fitted, not drawn), so a live view
+/// whose episode is still growing can keep one scale throughout.
+pub fn render_frame_rgb(
+    recording: &Recording,
+    episode: usize,
+    index: usize,
+    also_fit: &[SceneFrame],
+) -> Result<Vec<u8>, RecordError> {
+    let ep = recording.episodes.get(episode).ok_or_else(|| {
+        RecordError::InvalidRender(format!(
+            "episode position {episode} requested, the recording has {} episodes",
+            recording.episodes.len()
+        ))
+    })?;
+    if index >= ep.frames.len() || ep.frames.len() != ep.states.len() {
+        return Err(RecordError::InvalidRender(format!(
+            "step {index} requested of episode {} with {} frames and {} states",
+            ep.episode,
+            ep.frames.len(),
+            ep.states.len()
+        )));
+    }
+    let plane = Plane::for_task(&recording.task, ep.frames[0].floor);
+    let (w, h) = FRAME_SIZE_PX;
+    let mut rgb = vec![0u8; 3 * w as usize * h as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, FRAME_SIZE_PX).into_drawing_area();
+        draw_frame_on(&root, recording, ep, plane, index, also_fit)
+            .and_then(|()| root.present().map_err(text))
+            .map_err(|what| RecordError::Render {
+                path: PathBuf::from("<memory>"),
+                what,
+            })?;
+    }
+    Ok(rgb)
+}
+
+fn draw_frame_on(
+    root: &DrawingArea<BitMapBackend<'_>, Shift>,
+    rec: &Recording,
+    ep: &EpisodeRecording,
+    plane: Plane,
+    index: usize,
+    also_fit: &[SceneFrame],
+) -> Result<(), String> {
     root.fill(&WHITE).map_err(text)?;
     let (frame, state) = (&ep.frames[index], &ep.states[index]);
     let solved = if state.success { "  (success)" } else { "" };
@@ -142,9 +194,12 @@ fn draw_frame(
         .titled(&title, ("sans-serif", 20).into_font().color(&BLACK))
         .map_err(text)?;
     let style = PanelStyle::FRAME;
-    let window = fit_window(plane, &ep.frames, style.plot_px(area.dim_in_pixel()));
-    draw_panel(&area, plane, &window, ep, index, &style)?;
-    root.present().map_err(text)
+    let window = fit_window(
+        plane,
+        ep.frames.iter().chain(also_fit),
+        style.plot_px(area.dim_in_pixel()),
+    );
+    draw_panel(&area, plane, &window, ep, index, &style)
 }
 
 /// Sizes of one drawn scene (frame or filmstrip panel).

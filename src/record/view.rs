@@ -66,7 +66,11 @@ const MARGIN_MIN_CM: f64 = 2.0;
 
 /// The smallest window of aspect `plot_px` (w, h) holding every arm point,
 /// tip, target and block corner of `frames`, plus a margin.
-pub(crate) fn fit_window(plane: Plane, frames: &[SceneFrame], plot_px: (u32, u32)) -> Window {
+pub(crate) fn fit_window<'a>(
+    plane: Plane,
+    frames: impl IntoIterator<Item = &'a SceneFrame>,
+    plot_px: (u32, u32),
+) -> Window {
     let mut lo = (f64::INFINITY, f64::INFINITY);
     let mut hi = (f64::NEG_INFINITY, f64::NEG_INFINITY);
     let mut add = |(u, v): (f64, f64)| {
