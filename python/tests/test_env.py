@@ -1,0 +1,148 @@
+"""The single env: Gymnasium's checker, layout, episode ends, info, render,
+scene switches and the scene's XML."""
+
+from __future__ import annotations
+
+import re
+import warnings
+import xml.etree.ElementTree as ET
+
+import gymnasium
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import complexity_curriculum as cc
+
+IDS = list(cc.ENV_IDS.items())
+DIMS = {"planar_reach": 88, "block_push": 96}
+
+
+@pytest.mark.parametrize("task,env_id", IDS)
+@pytest.mark.parametrize("segments", [2, 10])
+def test_gymnasium_check_env_passes(task, env_id, segments):
+    env = gymnasium.make(env_id, segments=segments)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(env.unwrapped)
+    # The observation Box is unbounded (velocities have no bound): the
+    # checker's advice about infinite bounds is the only thing it says.
+    messages = [str(w.message) for w in caught]
+    assert all("infinity" in m for m in messages), messages
+    assert env.observation_space.shape == (DIMS[task],)
+    assert env.action_space == gymnasium.spaces.Box(-1.0, 1.0, (4,), np.float32)
+    env.close()
+
+
+@pytest.mark.parametrize("task,env_id", IDS)
+@pytest.mark.parametrize("segments", [2, 10])
+def test_stable_baselines3_check_env(task, env_id, segments):
+    sb3_checker = pytest.importorskip("stable_baselines3.common.env_checker")
+    env = gymnasium.make(env_id, segments=segments)
+    sb3_checker.check_env(env.unwrapped, warn=True)
+
+
+def test_layout_names_the_fields_and_their_meaning():
+    env = gymnasium.make("complexity_curriculum/PlanarReach-v0", segments=3)
+    layout = env.unwrapped.layout
+    assert list(layout) == [
+        "target_pos_m",
+        "backbone_pos_m",
+        "backbone_vel_m_s",
+        "tip_to_target_m",
+        "applied_torque_frac",
+    ]
+    assert layout["tip_to_target_m"][0] == slice(82, 84)
+    assert "m/s" in layout["backbone_vel_m_s"][1]
+    obs, _ = env.reset(seed=3)
+    for _ in range(20):
+        obs, *_ = env.step(np.full(4, 0.8, np.float32))
+    target = obs[layout["target_pos_m"][0]]
+    tip = obs[layout["backbone_pos_m"][0]].reshape(20, 2)[-1]
+    np.testing.assert_allclose(obs[layout["tip_to_target_m"][0]], target - tip, atol=1e-6)
+    torque = obs[layout["applied_torque_frac"][0]]
+    assert np.all(torque > 0) and np.all(torque <= 0.8)
+    assert cc.layout("block_push")["tip_to_block_m"][0] == slice(90, 92)
+
+
+def test_time_limit_truncates_and_info_has_success_and_distances():
+    env = gymnasium.make(
+        "complexity_curriculum/BlockPush-v0", segments=2, config={"env": {"episode_steps": 7}}
+    )
+    assert env.unwrapped.episode_steps == 7
+    env.reset(seed=0)
+    for t in range(1, 8):
+        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+        assert not terminated
+        assert truncated == (t == 7)
+        assert set(info) >= {"success", "is_success", "distance_cm", "tip_to_block_cm", "diverged"}
+        assert info["success"] == (info["distance_cm"] <= 1.0)
+        tip_to_block = obs[env.unwrapped.layout["tip_to_block_m"][0]]
+        assert info["tip_to_block_cm"] == pytest.approx(100 * np.hypot(*tip_to_block), rel=1e-5)
+        # SoMoGym's pushing reward, from the info's distances.
+        d, m = info["distance_cm"], info["tip_to_block_cm"]
+        bonus = 50 * (d < 2) + 100 * (d < 1) + 150 * (d < 0.5)
+        assert reward == pytest.approx(-10 * m - 10 * d + bonus, rel=1e-4)
+
+
+def test_render_rgb_array_draws_the_arm_moving():
+    env = gymnasium.make("complexity_curriculum/PlanarReach-v0", segments=2, render_mode="rgb_array")
+    env.reset(seed=1)
+    first = env.render()
+    assert first.shape == (640, 640, 3) and first.dtype == np.uint8
+    assert len(np.unique(first.reshape(-1, 3), axis=0)) > 10
+    for _ in range(40):
+        env.step(np.ones(4, np.float32))
+    later = env.render()
+    assert later.shape == first.shape
+    assert np.count_nonzero(np.any(later != first, axis=-1)) > 500
+
+
+def test_set_segments_switches_the_scene_and_keeps_the_layout():
+    env = gymnasium.make("complexity_curriculum/PlanarReach-v0", segments=2)
+    u = env.unwrapped
+    layout, space = dict(u.layout), env.observation_space
+    env.reset(seed=0)
+    env.step(env.action_space.sample())
+    u.set_segments(7)
+    assert u.segments == 7
+    assert hinges(u.mjcf()) == 28
+    with pytest.raises(RuntimeError, match="reset"):
+        u.step(np.zeros(4, np.float32))
+    obs, _ = env.reset()
+    assert obs.shape == space.shape and u.layout == layout and env.observation_space == space
+    obs, *_ = env.step(env.action_space.sample())
+    assert np.all(np.isfinite(obs))
+    # The same through reset's options.
+    env.reset(options={"segments": 4})
+    assert u.segments == 4 and hinges(u.mjcf()) == 16
+
+
+def hinges(xml: str) -> int:
+    root = ET.fromstring(xml)
+    names = [j.get("name", "") for j in root.iter("joint")]
+    return sum(1 for n in names if re.fullmatch(r"a\d+s\d+", n))
+
+
+@pytest.mark.parametrize("task,env_id", IDS)
+@pytest.mark.parametrize("segments", [2, 10])
+def test_mjcf_parses_with_n_segments_per_actuator(task, env_id, segments):
+    env = gymnasium.make(env_id, segments=segments)
+    xml = env.unwrapped.mjcf()
+    root = ET.fromstring(xml)
+    assert root.tag == "mujoco"
+    assert hinges(xml) == 4 * segments
+    assert {a.get("name") for a in root.iter("motor")} == {"act0", "act1", "act2", "act3"}
+    assert (root.find(".//body[@name='block']") is not None) == (task == "block_push")
+
+
+def test_seeds_select_episodes():
+    env = cc.PlanarReachEnv(segments=2)
+    a, _ = env.reset(seed=11)
+    b, _ = env.reset(seed=11)
+    c, _ = env.reset(seed=12)
+    np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(a[:2], c[:2])
+    # Without a seed the stream goes on: a new target.
+    d, _ = env.reset()
+    assert not np.array_equal(d[:2], c[:2])

@@ -1,0 +1,100 @@
+"""Same seed, same actions -> same observations in Python and in Rust: the
+CLI's ``export --random`` records a seeded episode stream (observations,
+actions, rewards) with the Rust env alone; the Python envs replay its
+actions from the same seed and must reproduce every number bit for bit."""
+
+from __future__ import annotations
+
+import subprocess
+
+import numpy as np
+import pytest
+
+import complexity_curriculum as cc
+
+
+def cli_export(cli_bin, tmp_path, task, segments, episodes, seed):
+    out = tmp_path / f"{task}-{segments}.mcap"
+    subprocess.run(
+        [
+            str(cli_bin), "export", "--random", "--task", task,
+            "--segments", str(segments), "--episodes", str(episodes),
+            "--seed", str(seed), "--out", str(out),
+        ],
+        check=True,
+        capture_output=True,
+    )
+    rec = cc.read_recording(out)
+    assert rec["task"] == task and rec["segments"] == segments
+    assert len(rec["episodes"]) == episodes
+    return rec
+
+
+def replay(env, rec, seed):
+    """Steps ``env`` through the recording's actions from ``seed``; yields
+    (obs, reward, done, info, recorded episode, step)."""
+    env.reset(seed=seed)
+    for k, ep in enumerate(rec["episodes"]):
+        if k > 0:
+            env.reset()  # the stream goes on, as the CLI's env does
+        assert len(ep["actions"]) > 0
+        for t, action in enumerate(ep["actions"]):
+            obs, reward, terminated, truncated, info = env.step(action.astype(np.float32))
+            yield obs, reward, terminated or truncated, info, ep, t
+
+
+def make(task, segments):
+    return cc.PlanarReachEnv(segments) if task == "planar_reach" else cc.BlockPushEnv(segments)
+
+
+@pytest.mark.parametrize("task,segments", [("planar_reach", 2), ("block_push", 5)])
+def test_single_env_replays_the_cli_recording_exactly(cli_bin, tmp_path, task, segments):
+    # Recording runs mj_forward after every step (for the scene's bodies),
+    # as the CLI's export does: with it on, the Python env is the CLI's.
+    seed = 7
+    rec = cli_export(cli_bin, tmp_path, task, segments, episodes=2, seed=seed)
+    assert rec["fields"] == list(cc.layout(task))
+    env = make(task, segments)
+    env.start_recording(tmp_path / "python.mcap")
+    for obs, reward, done, info, ep, t in replay(env, rec, seed):
+        np.testing.assert_array_equal(obs.astype(np.float64), ep["observations"][t])
+        assert reward == ep["rewards"][t]
+        assert info["success"] == ep["success"][t]
+        # The CLI stops an episode exactly where Python sees it end.
+        assert done == (t == len(ep["actions"]) - 1)
+    assert env.stop_recording()["episodes"] == 2
+
+
+@pytest.mark.parametrize("task,segments", [("planar_reach", 2), ("block_push", 5)])
+def test_plain_env_matches_the_cli_to_rounding(cli_bin, tmp_path, task, segments):
+    # Without recording there is no mj_forward between steps. Reaching has
+    # no contacts and is unchanged bit for bit; pushing's contact solve
+    # then differs in the last bits (measured: below 1e-14 over 2 episodes).
+    seed = 7
+    rec = cli_export(cli_bin, tmp_path, task, segments, episodes=2, seed=seed)
+    worst = 0.0
+    for obs, reward, done, _, ep, t in replay(make(task, segments), rec, seed):
+        worst = max(worst, float(np.abs(obs - ep["observations"][t]).max()))
+        assert done == (t == len(ep["actions"]) - 1)
+    if task == "planar_reach":
+        assert worst == 0.0
+    else:
+        assert worst < 1e-12
+
+
+def test_vector_env_replays_the_cli_recording_exactly(cli_bin, tmp_path):
+    # Env 0 of a vector env draws from stream 0 of the seed, as the CLI's
+    # single env; NEXT_STEP inserts one reset step between episodes.
+    seed = 3
+    rec = cli_export(cli_bin, tmp_path, "planar_reach", 3, episodes=2, seed=seed)
+    envs = cc.PlanarReachVectorEnv(num_envs=2, segments=3, threads=2)
+    envs.reset(seed=seed)
+    for k, ep in enumerate(rec["episodes"]):
+        if k > 0:
+            _, reward, terminated, truncated, _ = envs.step(np.zeros((2, 4), np.float32))
+            assert reward[0] == 0 and not terminated[0] and not truncated[0]
+        for t, action in enumerate(ep["actions"]):
+            actions = np.stack([action, -action]).astype(np.float32)
+            obs, reward, *_ = envs.step(actions)
+            np.testing.assert_array_equal(obs[0].astype(np.float64), ep["observations"][t])
+            assert reward[0] == ep["rewards"][t]
