@@ -3,7 +3,7 @@
 # every dependency is used, and runs `cargo test --release` inside a one-node
 # SLURM cluster on localhost (for tests/sweep_slurm.rs), which is stopped on
 # exit, pass or fail. CC_NO_SLURM=1 skips the cluster (its tests then say
-# SKIPPED).
+# SKIPPED). Then the Python package's tests (scripts/python-test.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/setup.sh
@@ -16,3 +16,4 @@ if [ "${CC_NO_SLURM:-0}" != 1 ]; then
   export CC_SLURM=1
 fi
 cargo test --release
+./scripts/python-test.sh

@@ -209,13 +209,13 @@ pub fn read_recording<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py
             .iter()
             .flat_map(|s| s.observation.iter().flat_map(|(_, v)| v.iter().copied()))
             .collect();
-        let dim = if t == 0 { 0 } else { obs.len() / t };
+        let dim = obs.len().checked_div(t).unwrap_or(0);
         let act: Vec<f64> = ep
             .states
             .iter()
             .flat_map(|s| s.action.iter().copied())
             .collect();
-        let adim = if t == 0 { 0 } else { act.len() / t };
+        let adim = act.len().checked_div(t).unwrap_or(0);
         d.set_item(
             "observations",
             PyArray1::from_vec(py, obs).reshape([t, dim])?,

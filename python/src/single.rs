@@ -14,6 +14,15 @@ use pyo3::types::PyDict;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
+/// Gymnasium's step result: (obs, reward, terminated, truncated, info).
+type StepResult<'py> = (
+    Bound<'py, PyArray1<f32>>,
+    f64,
+    bool,
+    bool,
+    Bound<'py, PyDict>,
+);
+
 /// Everything behind the lock.
 struct Single {
     config: Config,
@@ -188,13 +197,7 @@ impl EnvCore {
         &self,
         py: Python<'py>,
         action: PyReadonlyArray1<'py, f32>,
-    ) -> PyResult<(
-        Bound<'py, PyArray1<f32>>,
-        f64,
-        bool,
-        bool,
-        Bound<'py, PyDict>,
-    )> {
+    ) -> PyResult<StepResult<'py>> {
         let mut s = self.inner.try_lock().map_err(|_| busy())?;
         let adim = s.model.act_dim();
         let action = action.as_slice().map_err(|e| {
