@@ -40,6 +40,11 @@ class SoftArmEnv(gymnasium.Env):
     state's). ``info``: ``success`` (also as ``is_success`` for SB3),
     ``distance_cm`` (tip or block to target), ``tip_to_block_cm`` (pushing)
     and ``diverged``.
+
+    Rendering and recording run MuJoCo's forward pass after each step (for
+    the bodies' positions), as the CLI's ``export`` does; on pushing that
+    changes the trajectory in the last bits (below 1e-14 m over two
+    episodes), on reaching not at all.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": _ACTION_RATE_HZ}
