@@ -61,8 +61,8 @@ ppo:
   overlap_decoupled: true        # with overlap: clip against the policy before the update, weight by its ratio to the acting one
 
 train:
-  total_steps: 10000000            # env steps to train (--steps)
-  segments: 5                    # segments per actuator at one fidelity (--segments)
+  total_steps: 2000000          # env steps to train (--steps); ~6 min at N=10 (EXPERIMENTS.md)
+  segments: 10                   # segments per actuator at one fidelity (--segments; the default run's N)
   env_threads: 2                 # env worker threads (--threads); the learner uses one between rollouts
   seed: 0                        # seed (--seed)
   checkpoint_every_updates: 10   # checkpoint cadence (also at the end and on Ctrl-C)
@@ -73,17 +73,20 @@ train:
   eval_seed: 777001              # seed of the evaluation episodes: the same in every arm
   eval_segments: null            # top N to evaluate at; null = the last curriculum stage
 
-# The fidelity curriculum (the thesis's schedule). `train --segments N` turns it off.
+# The fidelity curriculum. Off by default for pushing: judged at N=10 (EXPERIMENTS.md, issue 13;
+# 5 seeds, 2M steps) constant N=10 ends at 79 +- 10 % and reaches every level first, where this
+# fixed schedule ends at 53 +- 40 % (an N=2 stage can trap the policy) and N=5 alone at 62 +- 12 %:
+# a low step is only 2x cheaper and pushing policies do not transfer up in N.
 curriculum:
-  enabled: true                  # train through the stages when --segments is not given
-  stages: [2, 4, 5, 8, 10]       # segments per actuator of each stage, rising
-  rule: adaptive                 # fixed | adaptive | gap (transfer gap, needs eval_every_steps)
-  stage_fractions: [1, 1, 1, 1, 2]  # fixed rule: share of the step budget per stage
+  enabled: false                 # train through the stages (`train` without --segments)
+  stages: [2, 5, 10]             # segments per actuator of each stage, rising
+  rule: fixed                    # fixed | adaptive | gap (transfer gap, needs eval_every_steps)
+  stage_fractions: [2, 5, 3]     # fixed rule: share of the step budget per stage (20/50/30 %)
   success_threshold: 0.6         # adaptive: smoothed training success that ends a stage
   window_updates: 5              # adaptive: updates averaged for success and plateau
   plateau_min_gain: 20.0         # adaptive: smoothed return gain (per window) below which a stage has plateaued
-  min_stage_fraction: 0.03       # adaptive/gap: shortest stage, fraction of the budget
-  max_stage_fraction: 0.15       # adaptive/gap: longest non-final stage, fraction of the budget
+  min_stage_fraction: 0.05       # adaptive/gap: shortest stage, fraction of the budget
+  max_stage_fraction: 0.45       # adaptive/gap: longest non-final stage, fraction of the budget
   gap_tolerance: 0.1             # gap: leave when current-N success exceeds top-N success by this
   gap_patience_evals: 3          # gap: evaluations over which the top-N return must improve
   gap_plateau_min_gain: 100.0    # gap: top-N return gain (best of the last evals) below which to leave
