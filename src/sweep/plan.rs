@@ -150,7 +150,7 @@ impl Plan {
         };
         let text = serde_yaml::to_string(&plan.config).unwrap_or_default();
         let shared = Config::from_yaml_over_defaults(plan.task, &text, "file given with --config")?;
-        // Once per arm: the `low` arm measures the arm at every N for its.
+        // Once per arm, not per seed: the `low` arm steps the arm at every N to find its N.
         let mut arm_overrides = Vec::with_capacity(request.arms.len());
         for name in &request.arms {
             let a = arms::arm(name).ok_or_else(|| usage(format!("--arms: unknown arm {name}")))?;
