@@ -255,8 +255,25 @@ impl Reference {
     pub fn new(config: &Config, segments: usize, first_seed: u64, seeds: usize) -> Result<Self> {
         let base = with_physics(config, REFERENCE_DT_S, Integrator::Euler);
         base.validate()?;
-        let rc = reference_config(config);
-        let model = EnvModel::build(&rc, segments)?;
+        Self::stepped(
+            config,
+            &reference_config(config),
+            segments,
+            first_seed,
+            seeds,
+        )
+    }
+
+    /// The same paths stepped in `scene` (the reference's physics, or
+    /// another N's own for `across_n`).
+    fn stepped(
+        config: &Config,
+        scene: &Config,
+        segments: usize,
+        first_seed: u64,
+        seeds: usize,
+    ) -> Result<Self> {
+        let model = EnvModel::build(scene, segments)?;
         let steps = config.env.episode_steps;
         let pushing = config.task == TaskKind::BlockPush;
         let mut r = Reference {

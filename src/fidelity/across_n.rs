@@ -10,16 +10,12 @@
 //! the same 20 points along the arm whatever N is, so the paths compare
 //! point by point.
 
-use super::{
-    errors_mm, random_actions, run_path, with_physics, Episode, PushRef, PUSHES, SEED_TRIES,
-};
+use super::{errors_mm, run_path, with_physics, Reference};
 use crate::config::Config;
 use crate::env::EnvModel;
 use crate::error::{Error, Result};
 use crate::task::reward::SUCCESS_DISTANCE_CM;
-use crate::task::TaskKind;
 use serde::Serialize;
-use std::sync::Arc;
 
 /// Tolerance on the backbone's and the block's RMS distance from the top N,
 /// mm: a tenth of the 1 cm success radius.
@@ -63,57 +59,6 @@ fn as_trained(config: &Config, segments: usize) -> Config {
     with_physics(config, p.physics_dt_s, p.integrator)
 }
 
-/// The top N's paths: random episodes (pushing: those that leave the block
-/// alone) and the scripted pushes with their compared windows.
-struct TopPaths {
-    episodes: Vec<Episode>,
-    pushes: Vec<PushRef>,
-}
-
-fn top_paths(config: &Config, top: usize, seeds: usize) -> Result<TopPaths> {
-    let c = as_trained(config, top);
-    c.validate()?;
-    let model = Arc::new(EnvModel::build(&c, top)?);
-    let steps = config.env.episode_steps;
-    let pushing = config.task == TaskKind::BlockPush;
-    let tries = if pushing { seeds * SEED_TRIES } else { seeds };
-    let mut episodes = Vec::new();
-    for seed in 0..tries as u64 {
-        if episodes.len() == seeds {
-            break;
-        }
-        let actions = random_actions(seed, steps);
-        let path = run_path(&model, &actions, pushing)?;
-        if pushing && path.block_moved() {
-            continue;
-        }
-        episodes.push((actions, path.backbone));
-    }
-    if episodes.is_empty() {
-        return Err(Error::Usage(format!(
-            "fidelity: every one of seeds 0..{tries} touches the block at N={top}"
-        )));
-    }
-    let mut pushes = Vec::new();
-    if pushing {
-        for push in PUSHES {
-            let actions = vec![push; steps];
-            let path = run_path(&model, &actions, false)?;
-            let window = path
-                .tilt_rad
-                .iter()
-                .position(|&t| t > super::BLOCK_TIP_RAD)
-                .unwrap_or(path.block.len());
-            pushes.push(PushRef {
-                actions,
-                block: path.block,
-                window,
-            });
-        }
-    }
-    Ok(TopPaths { episodes, pushes })
-}
-
 /// Every N in `candidates` (below `top`) against `top`, in the order given.
 pub fn across_n(
     config: &Config,
@@ -126,12 +71,16 @@ pub fn across_n(
             "fidelity: a coarse N must lie in 1..{top} (below the top N), got {n}"
         )));
     }
-    let reference = top_paths(config, top, seeds.max(1))?;
+    let top_scene = as_trained(config, top);
+    top_scene.validate()?;
+    // The top N's paths: random episodes (pushing: those that leave the
+    // block alone) and the scripted pushes, as the step judge steps them.
+    let reference = Reference::stepped(config, &top_scene, top, 0, seeds.max(1))?;
     let mut rows = Vec::with_capacity(candidates.len());
     for &n in candidates {
         let c = as_trained(config, n);
         c.validate()?;
-        let model = Arc::new(EnvModel::build(&c, n)?);
+        let model = EnvModel::build(&c, n)?;
         let (mut rms, mut max) = (0.0f64, 0.0f64);
         for (actions, top_backbone) in &reference.episodes {
             let path = run_path(&model, actions, false)?;
