@@ -49,7 +49,6 @@ pub mod reachable;
 pub mod record;
 pub mod run;
 pub mod scene;
-pub mod seed_stats;
 pub mod sweep;
 pub mod task;
 pub mod train;

@@ -178,6 +178,37 @@ fn compare_is_a_plan_run_locally_and_more_seeds_train_only_the_new_ones() {
         snapshot(&dir.join("curriculum-seed0")),
         "seed 0 was not retrained"
     );
+    // A list names fresh seeds beside the tuning ones: only seed 7 is new.
+    let md = compare("0,1,7");
+    assert!(
+        md.contains("| curriculum | 7 |") && md.contains("| constant | 7 |"),
+        "{md}"
+    );
+    assert_eq!(table_without_wall(&dir.join("compare.csv")).len(), 7);
+    assert_eq!(first, snapshot(&dir.join("curriculum-seed0")));
+    let report = std::fs::read_to_string(dir.join("compare.md")).unwrap();
+    let aggregates = report
+        .split("## Aggregates over seeds")
+        .nth(1)
+        .expect("the IQM and bootstrap table");
+    for arm in ["curriculum", "constant"] {
+        assert!(
+            aggregates.contains(&format!("| {arm} | 3 |")),
+            "{arm} over its three seeds: {aggregates}"
+        );
+    }
+    for figure in ["top_success_vs_wall.png", "top_success_mean_vs_wall.png"] {
+        let bytes = std::fs::read(dir.join(figure)).unwrap();
+        assert!(bytes.starts_with(b"\x89PNG"), "{figure}");
+    }
+    assert_bad(
+        &["compare", "--task", "planar_reach", "--seeds", "4-2"],
+        &["--seeds", "above its last"],
+    );
+    assert_bad(
+        &["compare", "--task", "planar_reach", "--seeds", "1,1"],
+        &["--seeds", "twice"],
+    );
 
     // `sweep run` on a finished entry trains nothing and writes nothing.
     let before = snapshot(&dir);
@@ -185,7 +216,7 @@ fn compare_is_a_plan_run_locally_and_more_seeds_train_only_the_new_ones() {
     assert!(out.contains("nothing to do"), "{out}");
     assert_eq!(before, snapshot(&dir));
     let status = ok(&["sweep", "status", d]);
-    assert!(status.contains("4 entries: 4 finished"), "{status}");
+    assert!(status.contains("6 entries: 6 finished"), "{status}");
 }
 
 #[test]

@@ -4,7 +4,7 @@
 
 use super::sweep_cmd::local_options;
 use super::timestamp::utc_timestamp;
-use super::{task_arg, Out};
+use super::{seeds_arg, task_arg, Out};
 use crate::compare::{compare, compare_from, CompareRequest};
 use crate::error::{Error, Result};
 use crate::sweep::Plan;
@@ -26,9 +26,10 @@ pub struct CompareArgs {
         conflicts_with = "from"
     )]
     pub arms: Vec<String>,
-    /// Seeds per arm (0..seeds); a rerun with more trains only the new ones.
-    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=100))]
-    pub seeds: u64,
+    /// Seeds of every arm: a count (3: seeds 0..3), a range (100-104) or a
+    /// list (0,3,7); a rerun with more seeds trains only the new ones.
+    #[arg(long, default_value = "3", value_parser = seeds_arg)]
+    pub seeds: crate::sweep::Seeds,
     /// Env steps per run.
     #[arg(long, required_unless_present = "from", value_parser = clap::value_parser!(u64).range(1..))]
     pub steps: Option<u64>,
@@ -87,7 +88,7 @@ pub fn run(args: &CompareArgs, out: Out) -> Result<()> {
     });
     let request = CompareRequest {
         arms: args.arms.clone(),
-        seeds: args.seeds,
+        seeds: args.seeds.0.clone(),
         steps,
         episodes: args.episodes as usize,
         jobs: args.jobs as usize,

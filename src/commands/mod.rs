@@ -56,6 +56,11 @@ pub fn segments_arg() -> RangedU64ValueParser<usize> {
     RangedU64ValueParser::<usize>::new().range(1..=MAX_SEGMENTS as u64)
 }
 
+/// `--seeds`: a count, a range or a list of seeds ([`crate::sweep::parse_seeds`]).
+pub fn seeds_arg(text: &str) -> std::result::Result<crate::sweep::Seeds, String> {
+    text.parse()
+}
+
 /// `--task`: a task by name (`TaskKind: FromStr`), its description beside
 /// it in `--help`.
 pub fn task_arg() -> NamedChoice<TaskKind> {

@@ -4,7 +4,7 @@
 //! [`crate::sweep`].
 
 use super::interrupt::interrupt_on_ctrl_c;
-use super::{task_arg, Out};
+use super::{seeds_arg, task_arg, Out};
 use crate::error::{Error, Result};
 use crate::sweep::arms::names as arm_names;
 use crate::sweep::slurm::SbatchOptions;
@@ -49,9 +49,10 @@ pub struct PlanArgs {
     /// Arms, comma-separated (curriculum, constant, fixed, adaptive, gap, low).
     #[arg(long, value_delimiter = ',', default_value = "curriculum,constant")]
     pub arms: Vec<String>,
-    /// Seeds per arm (0..seeds).
-    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=1000))]
-    pub seeds: u64,
+    /// Seeds of every arm: a count (3: seeds 0..3), a range (100-104) or a
+    /// list (0,3,7).
+    #[arg(long, default_value = "3", value_parser = seeds_arg)]
+    pub seeds: crate::sweep::Seeds,
     /// Env steps per run.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub steps: u64,
@@ -176,7 +177,7 @@ fn plan(a: &PlanArgs, out: Out) -> Result<()> {
     let request = PlanRequest {
         task: a.task,
         arms,
-        seeds: a.seeds,
+        seeds: a.seeds.0.clone(),
         steps: a.steps,
         eval_episodes: a.episodes as usize,
         grid,

@@ -1,8 +1,10 @@
 //! The comparison's figures: the top-N evaluation's success against wall
 //! time with the levels (the yardstick), normalized return against steps
-//! and wall time, and segments against steps.
+//! and wall time, segments against steps, and each arm's mean top-N success
+//! against wall time with its bootstrap band.
 
 use super::levels::{EvalPoint, LEVELS};
+use super::robust::{bootstrap_interval, mean};
 use super::Normalizer;
 use crate::error::Result;
 use crate::run::MetricsRow;
@@ -160,6 +162,30 @@ pub fn draw_compare(
         &top,
         &levels,
     )?;
+    let bands: Vec<Band> = groups
+        .iter()
+        .filter_map(|g| {
+            let curves: Vec<&[EvalPoint]> = runs
+                .iter()
+                .zip(evals)
+                .filter(|((arm, _, _), pts)| arm == g && !pts.is_empty())
+                .map(|(_, pts)| pts.as_slice())
+                .collect();
+            mean_band(&curves).map(|b| {
+                (
+                    format!("{g} ({} seeds)", curves.len()),
+                    colour(g, groups),
+                    b,
+                )
+            })
+        })
+        .collect();
+    band_figure(
+        &out.join("top_success_mean_vs_wall.png"),
+        &format!("{task}: mean success at the top N vs wall time, 95 % bootstrap band"),
+        &bands,
+        &levels,
+    )?;
     figure(
         &out.join("return_vs_steps.png"),
         &format!("{task}: normalized return vs steps"),
@@ -184,4 +210,141 @@ pub fn draw_compare(
         &segments,
         &[],
     )
+}
+
+/// Points of a band: (wall s, mean, low, high).
+type BandPoints = Vec<(f64, f64, f64, f64)>;
+/// A labelled, coloured band.
+type Band = (String, RGBColor, BandPoints);
+
+/// Points on the common wall-time grid of a band figure.
+const BAND_GRID: usize = 120;
+
+/// The mean over runs of the top-N success against wall time, each run
+/// holding its latest evaluation (0 before its first), on a grid up to the
+/// shortest run's last evaluation (beyond it the mean would mix finished and
+/// unfinished runs), with the 95 % percentile-bootstrap interval of the mean
+/// over seeds. `None` without evaluated runs.
+pub fn mean_band(curves: &[&[EvalPoint]]) -> Option<BandPoints> {
+    let end = curves
+        .iter()
+        .filter_map(|c| c.last().map(|p| p.wall_s))
+        .fold(f64::INFINITY, f64::min);
+    if curves.is_empty() || !end.is_finite() || end <= 0.0 {
+        return None;
+    }
+    let at = |c: &[EvalPoint], t: f64| {
+        c.iter()
+            .take_while(|p| p.wall_s <= t)
+            .last()
+            .map_or(0.0, |p| p.success)
+    };
+    Some(
+        (0..=BAND_GRID)
+            .map(|i| {
+                let t = end * i as f64 / BAND_GRID as f64;
+                let values: Vec<f64> = curves.iter().map(|c| at(c, t)).collect();
+                let (lo, hi) = bootstrap_interval(&values, mean, 0.95);
+                (t, mean(&values), lo, hi)
+            })
+            .collect(),
+    )
+}
+
+/// Mean lines over shaded bands, with the constant arm's levels.
+fn band_figure(
+    path: &Path,
+    title: &str,
+    bands: &[Band],
+    references: &[(f64, String)],
+) -> Result<()> {
+    let x1 = bands
+        .iter()
+        .flat_map(|(_, _, b)| b.iter().map(|p| p.0))
+        .fold(1.0f64, f64::max);
+    write_png(path, (900, 600), |root| {
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, ("sans-serif", 22))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..x1, -0.02..1.02)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc("wall time (s)")
+            .y_desc("top-N success, mean over seeds")
+            .draw()
+            .map_err(|e| e.to_string())?;
+        for (label, c, b) in bands {
+            let c = *c;
+            let outline: Vec<(f64, f64)> = b
+                .iter()
+                .map(|p| (p.0, p.3))
+                .chain(b.iter().rev().map(|p| (p.0, p.2)))
+                .collect();
+            chart
+                .draw_series(std::iter::once(Polygon::new(outline, c.mix(0.2).filled())))
+                .map_err(|e| e.to_string())?;
+            chart
+                .draw_series(LineSeries::new(
+                    b.iter().map(|p| (p.0, p.1)),
+                    c.stroke_width(2),
+                ))
+                .map_err(|e| e.to_string())?
+                .label(label.clone())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                });
+        }
+        for (k, (r, label)) in references.iter().enumerate() {
+            let shade = BLACK.mix(0.3 + 0.2 * k as f64);
+            chart
+                .draw_series(LineSeries::new(
+                    vec![(0.0, *r), (x1, *r)],
+                    shade.stroke_width(1),
+                ))
+                .map_err(|e| e.to_string())?
+                .label(label.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], shade));
+        }
+        draw_legend(&mut chart)?;
+        Ok(())
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn curve(points: &[(f64, f64)]) -> Vec<EvalPoint> {
+        points
+            .iter()
+            .enumerate()
+            .map(|(i, &(wall_s, success))| EvalPoint {
+                step: i as u64,
+                wall_s,
+                success,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_band_holds_each_runs_latest_evaluation_and_ends_with_the_shortest_run() {
+        let a = curve(&[(10.0, 0.2), (20.0, 0.6), (40.0, 0.8)]);
+        let b = curve(&[(10.0, 0.4), (30.0, 1.0)]);
+        let band = mean_band(&[&a, &b]).unwrap();
+        let last = band.last().unwrap();
+        assert_eq!(last.0, 30.0, "ends at the shorter run's last evaluation");
+        assert!(
+            (last.1 - 0.8).abs() < 1e-12,
+            "mean of 0.6 and 1.0: {last:?}"
+        );
+        assert!(last.2 >= 0.6 - 1e-12 && last.3 <= 1.0 + 1e-12 && last.2 < last.3);
+        assert_eq!(band[0].1, 0.0, "nothing evaluated at wall 0");
+        // t = 15 s: a holds 0.2, b holds 0.4.
+        let mid = band.iter().find(|p| p.0 >= 15.0 && p.0 < 20.0).unwrap();
+        assert!((mid.1 - 0.3).abs() < 1e-12, "{mid:?}");
+        assert!(mean_band(&[]).is_none());
+    }
 }

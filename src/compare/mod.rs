@@ -8,6 +8,7 @@
 
 mod figures;
 mod levels;
+pub mod robust;
 mod stages;
 mod tables;
 
@@ -149,13 +150,13 @@ fn fmt_opt(x: Option<f64>) -> String {
     x.map_or("not reached".into(), |v| format!("{v:.0}"))
 }
 
-/// What `compare` asks for: a plan of the default arms over seeds 0..seeds.
+/// What `compare` asks for: a plan of the arms over the seeds.
 #[derive(Debug, Clone)]
 pub struct CompareRequest {
     /// Arms, in table order (`sweep::arms`).
     pub arms: Vec<String>,
-    /// Seeds per arm.
-    pub seeds: u64,
+    /// The seeds of every arm, in order.
+    pub seeds: Vec<u64>,
     /// Env steps per run.
     pub steps: u64,
     /// Evaluation episodes at the top N.
@@ -178,7 +179,7 @@ pub fn compare(
     let plan_request = PlanRequest {
         task,
         arms: request.arms.clone(),
-        seeds: request.seeds,
+        seeds: request.seeds.clone(),
         steps: request.steps,
         eval_episodes: request.episodes,
         grid: Vec::new(),

@@ -3,6 +3,7 @@
 //! cross-fidelity matrix and where the wall time went).
 
 use super::levels::{diff_ci95, mean_ci95, LEVELS};
+use super::robust::{bootstrap_difference, bootstrap_interval, iqm};
 use super::{censored_wall, fmt_opt, ratio_text, ArmResult, Censored};
 use crate::config::Config;
 use crate::error::{Error, Result};
@@ -122,6 +123,7 @@ pub(super) fn write_tables(
         };
         md.push_str(&format!(" {} | {vs} |\n", pm(m, h, 100.0, "%")));
     }
+    md.push_str(&robust_table(groups, results, &constant_runs));
     md.push_str("\n## Cross-fidelity success (policy evaluated at N)\n\n| arm | seed |");
     for n in CROSS_SEGMENTS {
         md.push_str(&format!(" N={n} |"));
@@ -138,7 +140,8 @@ pub(super) fn write_tables(
     }
     md.push_str(stages);
     md.push_str(
-        "\nFigures: `top_success_vs_wall.png` (the yardstick), `return_vs_steps.png`, \
+        "\nFigures: `top_success_vs_wall.png` (the yardstick, one line per run), \
+         `top_success_mean_vs_wall.png` (each arm's mean with its 95 % bootstrap band), `return_vs_steps.png`, \
          `return_vs_wall.png`, `segments_vs_steps.png`.\n",
     );
     if !unfinished.is_empty() {
@@ -148,6 +151,79 @@ pub(super) fn write_tables(
         ));
     }
     fsutil::write_atomic(&out.join("compare.md"), md.as_bytes())
+}
+
+/// `[lo, hi]` in percent, or "-".
+fn pct_interval((lo, hi): (f64, f64)) -> String {
+    if lo.is_finite() && hi.is_finite() {
+        format!("[{:.0}, {:.0}]", 100.0 * lo, 100.0 * hi)
+    } else {
+        "-".into()
+    }
+}
+
+/// The rliable-style table: per arm the interquartile mean of the final
+/// top-N success and of the wall time to the highest level, each with its
+/// 95 % stratified-bootstrap interval, and their differences (success) and
+/// ratios (wall) against the constant arm. A run that never reached the
+/// level counts with its whole wall time, marked `≥` as above.
+fn robust_table(groups: &[String], results: &[ArmResult], constant: &[&ArmResult]) -> String {
+    const LEVEL: f64 = 0.95;
+    let k = LEVELS.len() - 1;
+    let top_level = format!("{:.0}%", 100.0 * LEVELS[k]);
+    let mut md = format!(
+        "\n## Aggregates over seeds: interquartile mean, 95 % stratified bootstrap\n\n\
+         The interquartile mean (IQM, the mean of the middle half of the runs) with percentile-bootstrap \
+         intervals over seeds (Agarwal et al. 2021, rliable; {} resamples; each arm's seeds resampled \
+         within the arm).\n\n\
+         | arm | runs | final success, IQM [95 %] | vs constant, IQM difference (points) [95 %] | \
+         wall to {top_level} (s), IQM [95 %] | vs constant (IQM ratio) |\n|---|---|---|---|---|---|\n",
+        super::robust::BOOTSTRAP_REPS
+    );
+    let wall_to = |rs: &[&ArmResult]| -> (Vec<f64>, bool) {
+        let censored = rs.iter().any(|r| r.wall_to_level_s[k].is_none());
+        (
+            rs.iter()
+                .map(|r| r.wall_to_level_s[k].unwrap_or(r.wall_s))
+                .collect(),
+            censored,
+        )
+    };
+    let c_succ: Vec<f64> = constant.iter().map(|r| r.final_success_top_n).collect();
+    let (c_wall, c_cens) = wall_to(constant);
+    for arm in groups {
+        let rs: Vec<&ArmResult> = results.iter().filter(|r| &r.arm == arm).collect();
+        let succ: Vec<f64> = rs.iter().map(|r| r.final_success_top_n).collect();
+        let (wall, cens) = wall_to(&rs);
+        let vs = if c_succ.is_empty() {
+            "-".into()
+        } else {
+            let (lo, hi) = bootstrap_difference(&succ, &c_succ, iqm, LEVEL);
+            format!(
+                "{:+.0} [{:+.0}, {:+.0}]",
+                100.0 * (iqm(&succ) - iqm(&c_succ)),
+                100.0 * lo,
+                100.0 * hi
+            )
+        };
+        let (wlo, whi) = bootstrap_interval(&wall, iqm, LEVEL);
+        let bound = if cens { "≥ " } else { "" };
+        let ratio = match (c_wall.is_empty(), cens, c_cens) {
+            (true, ..) => "-".into(),
+            (false, false, false) => format!("{:.2}x", iqm(&wall) / iqm(&c_wall)),
+            (false, false, true) => format!("≤ {:.2}x", iqm(&wall) / iqm(&c_wall)),
+            (false, true, false) => format!("≥ {:.2}x", iqm(&wall) / iqm(&c_wall)),
+            (false, true, true) => "-".into(),
+        };
+        md.push_str(&format!(
+            "| {arm} | {} | {} {} | {vs} | {bound}{:.0} [{wlo:.0}, {whi:.0}] | {ratio} |\n",
+            rs.len(),
+            pct(iqm(&succ)),
+            pct_interval(bootstrap_interval(&succ, iqm, LEVEL)),
+            iqm(&wall),
+        ));
+    }
+    md
 }
 
 /// `compare.csv`: a header and one row per run (empty where a level was

@@ -20,6 +20,7 @@ pub mod grid;
 mod local;
 pub mod plan;
 mod sbatch;
+mod seeds;
 pub mod slurm;
 pub mod state;
 mod status;
@@ -30,6 +31,7 @@ pub use grid::GridAxis;
 pub use local::{run_local, LocalOptions, LocalReport};
 pub use plan::{Plan, PlanEntry, PlanRequest, PLAN_FILE};
 pub use sbatch::{write_sbatch, SlurmReport};
+pub use seeds::{parse_seeds, Seeds, MAX_SEEDS};
 pub use state::{
     run_state, write_done, DoneRecord, EntryEval, RunState, CROSS_SEGMENTS, DONE_FILE,
 };

@@ -85,8 +85,8 @@ pub struct PlanRequest {
     pub task: TaskKind,
     /// Arm names, in order.
     pub arms: Vec<String>,
-    /// Seeds 0..seeds.
-    pub seeds: u64,
+    /// The seeds, in order (`parse_seeds`).
+    pub seeds: Vec<u64>,
     /// Env steps per run.
     pub steps: u64,
     /// Evaluation episodes.
@@ -126,7 +126,7 @@ impl Plan {
                 return Err(usage(format!("--arms: {a} is given twice")));
             }
         }
-        if request.arms.is_empty() || request.seeds == 0 {
+        if request.arms.is_empty() || request.seeds.is_empty() {
             return Err(usage(
                 "the plan would have no entry (give --arms and --seeds >= 1)".into(),
             ));
@@ -160,7 +160,7 @@ impl Plan {
                 .collect();
             arm_overrides.push(overrides);
         }
-        for seed in 0..request.seeds {
+        for &seed in &request.seeds {
             for combo in grid::combinations(&request.grid) {
                 for (name, overrides) in request.arms.iter().zip(&arm_overrides) {
                     let overrides = overrides.clone();
@@ -449,7 +449,7 @@ mod tests {
         PlanRequest {
             task: TaskKind::PlanarReach,
             arms: arms.iter().map(|s| s.to_string()).collect(),
-            seeds,
+            seeds: (0..seeds).collect(),
             steps: 1000,
             eval_episodes: 10,
             grid: Vec::new(),

@@ -69,6 +69,38 @@ pub fn bootstrap_interval(
     )
 }
 
+/// Percentile-bootstrap interval of `statistic(a) - statistic(b)` at
+/// `level`: `a` and `b` are resampled each within itself (the stratified
+/// bootstrap of two arms' seeds). NaN when either is empty.
+pub fn bootstrap_difference(
+    a: &[f64],
+    b: &[f64],
+    statistic: impl Fn(&[f64]) -> f64,
+    level: f64,
+) -> (f64, f64) {
+    if a.is_empty() || b.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(BOOTSTRAP_SEED);
+    let (mut sa, mut sb) = (vec![0.0; a.len()], vec![0.0; b.len()]);
+    let mut diffs: Vec<f64> = (0..BOOTSTRAP_REPS)
+        .map(|_| {
+            for s in sa.iter_mut() {
+                *s = a[rng.gen_range(0..a.len())];
+            }
+            for s in sb.iter_mut() {
+                *s = b[rng.gen_range(0..b.len())];
+            }
+            statistic(&sa) - statistic(&sb)
+        })
+        .collect();
+    diffs.sort_by(f64::total_cmp);
+    (
+        quantile(&diffs, (1.0 - level) / 2.0),
+        quantile(&diffs, (1.0 + level) / 2.0),
+    )
+}
+
 /// The `q`-quantile of sorted values, linearly interpolated (numpy's
 /// default).
 fn quantile(sorted: &[f64], q: f64) -> f64 {
@@ -106,6 +138,18 @@ mod tests {
             bootstrap_interval(&few, mean, 0.95)
         );
         assert_eq!(bootstrap_interval(&[0.4], iqm, 0.95), (0.4, 0.4));
+    }
+
+    #[test]
+    fn a_difference_interval_covers_the_difference_and_excludes_zero_when_far() {
+        let a = [0.8, 0.85, 0.9, 0.82, 0.88];
+        let b = [0.5, 0.55, 0.6, 0.52, 0.58];
+        let (lo, hi) = bootstrap_difference(&a, &b, iqm, 0.95);
+        let d = iqm(&a) - iqm(&b);
+        assert!(lo <= d && d <= hi && lo > 0.0, "{lo}..{hi} around {d}");
+        let (lo, hi) = bootstrap_difference(&a, &a, iqm, 0.95);
+        assert!(lo < 0.0 && hi > 0.0, "{lo}..{hi}");
+        assert!(bootstrap_difference(&a, &[], mean, 0.95).0.is_nan());
     }
 
     #[test]
