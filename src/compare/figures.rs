@@ -173,7 +173,10 @@ pub fn draw_compare(
                 .collect();
             mean_band(&curves).map(|b| {
                 (
-                    format!("{g} ({} seeds)", curves.len()),
+                    match curves.len() {
+                        1 => format!("{g} (1 seed)"),
+                        n => format!("{g} ({n} seeds)"),
+                    },
                     colour(g, groups),
                     b,
                 )
