@@ -21,22 +21,32 @@ fn colour(group: &str, groups: &[String]) -> RGBColor {
 /// A labelled, coloured polyline.
 type Line = (String, RGBColor, Vec<(f64, f64)>);
 
-/// One figure of several lines, with an optional horizontal reference line.
+/// A shaded band: its colour and (x, low, high) points.
+type Shade = (RGBColor, Vec<(f64, f64, f64)>);
+
+/// One figure of several lines over optional shaded bands, with optional
+/// horizontal reference lines.
 fn figure(
     path: &Path,
     title: &str,
     x_label: &str,
     y_label: &str,
     lines: &[Line],
+    bands: &[Shade],
     references: &[(f64, String)],
 ) -> Result<()> {
     let (mut x1, mut y0, mut y1) = (1.0f64, f64::MAX, f64::MIN);
-    for (_, _, pts) in lines {
-        for &(x, y) in pts {
-            x1 = x1.max(x);
-            y0 = y0.min(y);
-            y1 = y1.max(y);
-        }
+    let band_points = bands
+        .iter()
+        .flat_map(|(_, b)| b.iter().flat_map(|&(x, lo, hi)| [(x, lo), (x, hi)]));
+    for (x, y) in lines
+        .iter()
+        .flat_map(|l| l.2.iter().copied())
+        .chain(band_points)
+    {
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
     }
     for (r, _) in references {
         y0 = y0.min(*r);
@@ -60,6 +70,16 @@ fn figure(
             .y_desc(y_label)
             .draw()
             .map_err(|e| e.to_string())?;
+        for (c, b) in bands {
+            let outline: Vec<(f64, f64)> = b
+                .iter()
+                .map(|p| (p.0, p.2))
+                .chain(b.iter().rev().map(|p| (p.0, p.1)))
+                .collect();
+            chart
+                .draw_series(std::iter::once(Polygon::new(outline, c.mix(0.2).filled())))
+                .map_err(|e| e.to_string())?;
+        }
         let mut labelled = std::collections::BTreeSet::new();
         for (label, c, pts) in lines {
             let c = *c;
@@ -160,6 +180,7 @@ pub fn draw_compare(
         "wall time (s)",
         "top-N success",
         &top,
+        &[],
         &levels,
     )?;
     let bands: Vec<Band> = groups
@@ -183,10 +204,21 @@ pub fn draw_compare(
             })
         })
         .collect();
-    band_figure(
+    let means: Vec<Line> = bands
+        .iter()
+        .map(|(label, c, b)| (label.clone(), *c, b.iter().map(|p| (p.0, p.1)).collect()))
+        .collect();
+    let shades: Vec<Shade> = bands
+        .iter()
+        .map(|(_, c, b)| (*c, b.iter().map(|p| (p.0, p.2, p.3)).collect()))
+        .collect();
+    figure(
         &out.join("top_success_mean_vs_wall.png"),
         &format!("{task}: mean success at the top N vs wall time, 95 % bootstrap band"),
-        &bands,
+        "wall time (s)",
+        "top-N success, mean over seeds",
+        &means,
+        &shades,
         &levels,
     )?;
     figure(
@@ -196,6 +228,7 @@ pub fn draw_compare(
         "normalized return",
         &by_steps,
         &[],
+        &[],
     )?;
     figure(
         &out.join("return_vs_wall.png"),
@@ -204,6 +237,7 @@ pub fn draw_compare(
         "normalized return",
         &by_wall,
         &[],
+        &[],
     )?;
     figure(
         &out.join("segments_vs_steps.png"),
@@ -211,6 +245,7 @@ pub fn draw_compare(
         "env steps",
         "segments N",
         &segments,
+        &[],
         &[],
     )
 }
@@ -252,68 +287,6 @@ pub fn mean_band(curves: &[&[EvalPoint]]) -> Option<BandPoints> {
             })
             .collect(),
     )
-}
-
-/// Mean lines over shaded bands, with the constant arm's levels.
-fn band_figure(
-    path: &Path,
-    title: &str,
-    bands: &[Band],
-    references: &[(f64, String)],
-) -> Result<()> {
-    let x1 = bands
-        .iter()
-        .flat_map(|(_, _, b)| b.iter().map(|p| p.0))
-        .fold(1.0f64, f64::max);
-    write_png(path, (900, 600), |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(title, ("sans-serif", 22))
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0.0..x1, -0.02..1.02)
-            .map_err(|e| e.to_string())?;
-        chart
-            .configure_mesh()
-            .x_desc("wall time (s)")
-            .y_desc("top-N success, mean over seeds")
-            .draw()
-            .map_err(|e| e.to_string())?;
-        for (label, c, b) in bands {
-            let c = *c;
-            let outline: Vec<(f64, f64)> = b
-                .iter()
-                .map(|p| (p.0, p.3))
-                .chain(b.iter().rev().map(|p| (p.0, p.2)))
-                .collect();
-            chart
-                .draw_series(std::iter::once(Polygon::new(outline, c.mix(0.2).filled())))
-                .map_err(|e| e.to_string())?;
-            chart
-                .draw_series(LineSeries::new(
-                    b.iter().map(|p| (p.0, p.1)),
-                    c.stroke_width(2),
-                ))
-                .map_err(|e| e.to_string())?
-                .label(label.clone())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                });
-        }
-        for (k, (r, label)) in references.iter().enumerate() {
-            let shade = BLACK.mix(0.3 + 0.2 * k as f64);
-            chart
-                .draw_series(LineSeries::new(
-                    vec![(0.0, *r), (x1, *r)],
-                    shade.stroke_width(1),
-                ))
-                .map_err(|e| e.to_string())?
-                .label(label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], shade));
-        }
-        draw_legend(&mut chart)?;
-        Ok(())
-    })
 }
 
 #[cfg(test)]
