@@ -73,8 +73,8 @@ rollout:
   overlap_decoupled: true        # with overlap: clip against the policy before the update, weight by its ratio to the acting one
 
 train:
-  total_steps: 2000000          # env steps to train (--steps); ~6 min at N=10 (EXPERIMENTS.md)
-  segments: 10                   # segments per actuator at one fidelity (--segments; the default run's N)
+  total_steps: 2000000          # env steps to train (--steps)
+  segments: 10                   # segments per actuator at one fidelity (--segments, or the curriculum off)
   env_threads: 2                 # env worker threads (--threads); the learner uses one between rollouts
   seed: 0                        # seed (--seed)
   checkpoint_every_updates: 10   # checkpoint cadence (also at the end and on Ctrl-C)
@@ -85,15 +85,16 @@ train:
   eval_seed: 777001              # seed of the evaluation episodes: the same in every arm
   eval_segments: null            # top N to evaluate at; null = the last curriculum stage
 
-# The fidelity curriculum. Off by default for pushing: judged at N=10 (EXPERIMENTS.md, issue 13;
-# 5 seeds, 2M steps) constant N=10 ends at 79 +- 10 % and reaches every level first, where this
-# fixed schedule ends at 53 +- 40 % (an N=2 stage can trap the policy) and N=5 alone at 62 +- 12 %:
-# a low step is only 2x cheaper and pushing policies do not transfer up in N.
+# The fidelity curriculum: 75 % of the steps at N=5, the last 25 % at N=10 (EXPERIMENTS.md,
+# issue 21). Chosen on tuning seed 0 (with the contact skin a constant N=5 policy scores 92 % at
+# N=10, constant N=10's 83 %) and judged on fresh seeds 100-104 against constant N=10 (2M steps):
+# 90 % of constant's final success in 0.45x its wall time (IQM 0.34x), final 83 +- 9 % vs 84 +- 7 %. N=2 is no stage: policies from N >= 5 score 0-11 % there and an N=2 stage trapped
+# two of five runs before the skin (issue 13).
 curriculum:
-  enabled: false                 # train through the stages (`train` without --segments)
-  stages: [2, 5, 10]             # segments per actuator of each stage, rising
+  enabled: true                  # train through the stages (`train` without --segments)
+  stages: [5, 10]                # segments per actuator of each stage, rising
   rule: fixed                    # fixed | adaptive | gap (transfer gap, needs eval_every_steps)
-  stage_fractions: [2, 5, 3]     # fixed rule: share of the step budget per stage (20/50/30 %)
+  stage_fractions: [3, 1]        # fixed rule: share of the step budget per stage (75/25 %)
   success_threshold: 0.6         # adaptive: smoothed training success that ends a stage
   window_updates: 5              # adaptive: updates averaged for success and plateau
   plateau_min_gain: 20.0         # adaptive: smoothed return gain (per window) below which a stage has plateaued
