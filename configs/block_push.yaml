@@ -38,6 +38,7 @@ env:
   settle_time_s: 0.5             # zero-action settling of the rest state, s (once per model)
   gravity_factor: 1.0            # fraction of 9.81 m/s^2 (holds the block on the floor)
   block_start_noise_m: 0.003     # uniform +-3 mm on each coordinate of the block's start, m
+  action_noise_std: 0.0          # Gaussian noise on each action, fraction of max torque (0 = none)
 
 # PPO (CleanRL's ppo_continuous_action names and details).
 ppo:

@@ -38,6 +38,7 @@ env:
   settle_time_s: 0.5             # zero-action settling of the rest state, s (once per model)
   gravity_factor: 0.25           # fraction of 9.81 m/s^2, along the arm (SoMoGym: 0.25)
   block_start_noise_m: 0.0       # pushing only; unused here
+  action_noise_std: 0.0          # Gaussian noise on each action, fraction of max torque (0 = none)
 
 # PPO (CleanRL's ppo_continuous_action names and details).
 ppo:

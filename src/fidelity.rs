@@ -11,7 +11,7 @@
 //! settings (Newton, 100 iterations, tolerance 1e-8): a cheaper solver or a
 //! larger step is judged against the same physics.
 //!
-//! **Arm** (both tasks): the 20 backbone points after every action step of
+//! **Arm** (every task): the 20 backbone points after every action step of
 //! [`DEFAULT_SEEDS`] seeded episodes of rate-limited random actions (a new
 //! uniform command every 0.1 s). The figure is the *worst* over the seeds,
 //! and the tolerance is 0.2 mm RMS and 0.5 mm max. Worst, not median: the
@@ -23,6 +23,15 @@
 //! path is chaotic (seed 0 of the first version of this measure: 0.7 mm RMS
 //! even at 1 ms, seed 1: 0.05 mm), so its error measures sensitivity to
 //! initial conditions, not the step. Contact is judged by the block.
+//!
+//! **Obstacle** (reaching around it): the fixed cylinder touches the rest
+//! arm, so no seed is skipped; with nothing free to tumble, the arm's path
+//! in contact is as smooth in dt as the free arm's. Contact is judged by the
+//! arm itself: the two scripted pushes below, toward +lateral where the
+//! obstacle is (the whole arm sweeping into it, and the base actuator
+//! alone), are judged with the random episodes under the same backbone
+//! tolerances. Action noise is off in every judged run (both runs would
+//! draw the same noise; off, the scripted sweeps are exactly the script).
 //!
 //! **Block** (pushing): the block centre under two scripted pushes (the whole
 //! arm sweeping into it, and the base actuator alone), over the steps until
@@ -89,7 +98,8 @@ pub struct FidelityReport {
     pub physics_dt_s: f64,
     /// Integrator.
     pub integrator: String,
-    /// The random-action seeds the arm was judged on.
+    /// The random-action seeds the arm was judged on (reaching around the
+    /// obstacle: and the two scripted sweeps into it).
     pub seeds: Vec<u64>,
     /// Pushing: seeds skipped because the reference arm moved the block.
     pub skipped_seeds: Vec<u64>,
@@ -128,7 +138,8 @@ fn random_actions(seed: u64, steps: usize) -> Vec<[f32; 4]> {
         .collect()
 }
 
-/// The scripted pushes toward +lateral, the side the block lies on: the
+/// The scripted pushes toward +lateral, the side the block (or the
+/// obstacle) lies on: the
 /// whole arm sweeping into it (contact with a curved arm) and the base
 /// actuator alone (contact with a straight arm).
 const PUSHES: [[f32; 4]; 2] = [[1.0, 1.0, 0.6, 0.2], [1.0, 0.0, 0.0, 0.0]];
@@ -210,6 +221,7 @@ fn with_physics(config: &Config, dt_s: f64, integrator: Integrator) -> Config {
     c.physics.physics_dt_s = Auto::Fixed(dt_s);
     c.physics.integrator = Auto::Fixed(integrator);
     c.env.block_start_noise_m = 0.0;
+    c.env.action_noise_std = 0.0;
     c.env.episode_steps = 100_000;
     c
 }
@@ -234,7 +246,8 @@ struct PushRef {
     window: usize,
 }
 
-/// A reference random-action episode: its actions and backbone path.
+/// A reference episode (random actions, or a scripted sweep into the
+/// obstacle): its actions and backbone path.
 type Episode = (Vec<[f32; 4]>, Vec<[f64; 2]>);
 
 /// The reference paths of one task and N, computed once and reused for
@@ -303,6 +316,13 @@ impl Reference {
                 "fidelity: every one of seeds {first_seed}..{} touches the block",
                 first_seed + tries as u64
             )));
+        }
+        if config.task == TaskKind::PlanarReachObstacle {
+            for push in PUSHES {
+                let actions = vec![push; steps];
+                let path = run_path(&model, &actions, false)?;
+                r.episodes.push((actions, path.backbone));
+            }
         }
         if pushing {
             for push in PUSHES {

@@ -28,6 +28,7 @@ pub fn default_physics(task: TaskKind, segments: usize) -> ResolvedPhysics {
     let table: &[(usize, f64)] = match task {
         TaskKind::PlanarReach => &REACH_TABLE,
         TaskKind::BlockPush => &PUSH_TABLE,
+        TaskKind::PlanarReachObstacle => &OBSTACLE_TABLE,
     };
     let dt = table
         .iter()
@@ -70,3 +71,13 @@ const PUSH_TABLE: [(usize, f64); 6] = [
 ];
 /// Three physics steps per 10 ms action.
 const PUSH_DT_S: f64 = 0.01 / 3.0;
+/// Reaching around the obstacle: (N, step in s), Euler everywhere.
+/// PROVISIONAL, to be measured.
+const OBSTACLE_TABLE: [(usize, f64); 6] = [
+    (1, PUSH_DT_S),
+    (2, PUSH_DT_S),
+    (5, PUSH_DT_S),
+    (10, PUSH_DT_S),
+    (15, PUSH_DT_S),
+    (20, PUSH_DT_S),
+];

@@ -76,7 +76,7 @@ fn bad_arguments_exit_2_naming_the_argument_and_write_nothing() {
             "--out",
             out,
         ],
-        &["--task", "planar_reach", "block_push"],
+        &["--task", "planar_reach", "block_push", "planar_reach_obstacle"],
     );
     assert!(
         !dir.path().join("scenes").exists(),
@@ -131,7 +131,74 @@ fn a_config_with_an_unknown_key_or_bad_value_is_rejected_by_field_name() {
         err.contains("physics.physics_dt_s") && err.contains("divisor"),
         "{err}"
     );
+    std::fs::write(&cfg, "env:\n  action_noise_std: 1.5\n").unwrap();
+    let out = run(&cfg);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("env.action_noise_std") && err.contains("0 <= x <= 1"),
+        "{err}"
+    );
     assert!(!dir.path().join("o").exists());
+}
+
+#[test]
+fn the_obstacle_task_exports_its_obstacle_and_renders() {
+    let dir = tempfile::tempdir().unwrap();
+    let mcap = dir.path().join("obstacle.mcap");
+    let out = bin()
+        .args([
+            "export",
+            "--random",
+            "--task",
+            "planar_reach_obstacle",
+            "--segments",
+            "2",
+            "--episodes",
+            "1",
+            "--out",
+        ])
+        .arg(&mcap)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rec = complexity_curriculum::record::read_recording(&mcap).unwrap();
+    assert_eq!(rec.task, "planar_reach_obstacle");
+    assert_eq!(rec.episodes[0].frames.len(), 100);
+    let state = &rec.episodes[0].states[0];
+    let names: Vec<&str> = state.observation.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names.last(), Some(&"tip_orientation_error_rad"));
+    // The obstacle: a 1 cm radius, 3 cm long cylinder across the reaching
+    // plane (world x), centred 1.5 cm lateral (world y) and 6 cm along
+    // (world -z) in every frame.
+    for f in &rec.episodes[0].frames {
+        let o = f.obstacle.expect("an obstacle in every frame");
+        assert!((o.radius_m - 0.01).abs() < 1e-12);
+        let centre: Vec<f64> = (0..3).map(|i| (o.from_m[i] + o.to_m[i]) / 2.0).collect();
+        for (c, want) in centre.iter().zip([0.0, 0.015, -0.06]) {
+            assert!((c - want).abs() < 1e-9, "centre {centre:?}");
+        }
+        assert!(((o.to_m[0] - o.from_m[0]).abs() - 0.03).abs() < 1e-9);
+        assert!((o.to_m[1] - o.from_m[1]).abs() < 1e-9 && (o.to_m[2] - o.from_m[2]).abs() < 1e-9);
+    }
+    let frames = dir.path().join("frames");
+    let out = bin()
+        .args(["render", "--in"])
+        .arg(&mcap)
+        .arg("--out")
+        .arg(&frames)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(frames.join("ep000_filmstrip.png").metadata().unwrap().len() > 10_000);
 }
 
 #[test]

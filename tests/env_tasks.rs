@@ -26,6 +26,12 @@ fn observation_layouts_have_somogym_lengths_and_named_ranges() {
     assert_eq!(reach.range("backbone_vel_m_s"), Some(42..82));
     assert_eq!(reach.range("tip_to_target_m"), Some(82..84));
     assert_eq!(reach.range("applied_torque_frac"), Some(84..88));
+    let obstacle = TaskKind::PlanarReachObstacle.layout();
+    assert_eq!(obstacle.dim(), 89);
+    for (field, range) in reach.ranges() {
+        assert_eq!(obstacle.range(field.name), Some(range), "{}", field.name);
+    }
+    assert_eq!(obstacle.range("tip_orientation_error_rad"), Some(88..89));
     let push = TaskKind::BlockPush.layout();
     assert_eq!(push.dim(), 96);
     assert_eq!(push.range("block_pos_m"), Some(0..2));
@@ -71,7 +77,7 @@ fn every_field_means_what_its_name_says() {
             assert!((*t as f64 - a / m.max_torque_n_m).abs() < 1e-6);
         }
         match task {
-            TaskKind::PlanarReach => {
+            TaskKind::PlanarReach | TaskKind::PlanarReachObstacle => {
                 let d = &obs[range(task, "tip_to_target_m")];
                 assert!((d[0] - (target[0] - tip[0] as f32)).abs() < 1e-6);
                 assert!((d[1] - (target[1] - tip[1] as f32)).abs() < 1e-6);
@@ -226,7 +232,7 @@ fn reset_restores_the_settled_state_bit_for_bit_and_seeds_reproduce_episodes() {
             trajectory(5),
             "{task}: same seed, different episode"
         );
-        if task == TaskKind::PlanarReach {
+        if task != TaskKind::BlockPush {
             assert_ne!(
                 trajectory(5)[..2],
                 trajectory(6)[..2],

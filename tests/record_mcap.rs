@@ -112,10 +112,10 @@ fn check_layout(task: &str) {
             .iter()
             .map(|e| e["id"].as_str().unwrap())
             .collect();
-        let expected: &[&str] = if push {
-            &["arm", "tip", "target", "block", "floor"]
-        } else {
-            &["arm", "tip", "target"]
+        let expected: &[&str] = match task {
+            "block_push" => &["arm", "tip", "target", "block", "floor"],
+            "planar_reach_obstacle" => &["arm", "tip", "target", "obstacle"],
+            _ => &["arm", "tip", "target"],
         };
         assert_eq!(ids, expected);
         let sec = m.log_time / 1_000_000_000;
@@ -149,6 +149,12 @@ fn check_layout(task: &str) {
             let top = floor["cubes"][0]["pose"]["position"]["z"].as_f64().unwrap()
                 + floor["cubes"][0]["size"]["z"].as_f64().unwrap() / 2.0;
             assert!(top.abs() < 1e-12, "floor top at z = 0");
+        }
+        if let Some(o) = entity(scene, "obstacle") {
+            // One cylinder of the obstacle's diameter and length.
+            assert_eq!(count(o, "cylinders"), 1);
+            assert!((o["cylinders"][0]["size"]["x"].as_f64().unwrap() - 0.02).abs() < 1e-12);
+            assert!((o["cylinders"][0]["size"]["z"].as_f64().unwrap() - 0.03).abs() < 1e-12);
         }
         // Cylinder i spans arm points i and i+1 (midpoint = cylinder centre).
         let f = frame(task, N, i / STEPS, i % STEPS);
@@ -216,8 +222,13 @@ fn push_file_layout() {
 }
 
 #[test]
+fn obstacle_file_layout() {
+    check_layout("planar_reach_obstacle");
+}
+
+#[test]
 fn read_recording_round_trips() {
-    for task in ["planar_reach", "block_push"] {
+    for task in ["planar_reach", "block_push", "planar_reach_obstacle"] {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("run.mcap");
         write(&path, task, N, 2, STEPS);
@@ -271,6 +282,15 @@ fn assert_frames_close(got: &SceneFrame, want: &SceneFrame, what: &str) {
             assert!(close(&[g.edge_m], &[w.edge_m]), "{what}: block edge");
         }
         _ => panic!("{what}: block {:?} vs {:?}", got.block, want.block),
+    }
+    match (&got.obstacle, &want.obstacle) {
+        (None, None) => {}
+        (Some(g), Some(w)) => {
+            assert!(close(&g.from_m, &w.from_m), "{what}: obstacle end");
+            assert!(close(&g.to_m, &w.to_m), "{what}: obstacle end");
+            assert!(close(&[g.radius_m], &[w.radius_m]), "{what}: radius");
+        }
+        _ => panic!("{what}: obstacle {:?} vs {:?}", got.obstacle, want.obstacle),
     }
 }
 

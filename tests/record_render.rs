@@ -78,6 +78,11 @@ fn push_renders() {
 }
 
 #[test]
+fn obstacle_renders() {
+    render("planar_reach_obstacle");
+}
+
+#[test]
 fn bad_render_requests_are_errors() {
     let tmp = tempfile::tempdir().unwrap();
     let file = tmp.path().join("run.mcap");

@@ -125,6 +125,11 @@ fn push_messages_match_their_schemas() {
 }
 
 #[test]
+fn obstacle_messages_match_their_schemas() {
+    check_file("planar_reach_obstacle");
+}
+
+#[test]
 fn validator_catches_mistakes() {
     let schema: Value = serde_json::from_str(SCENE_UPDATE_SCHEMA).unwrap();
     let bad = serde_json::json!({

@@ -65,6 +65,7 @@ impl LiveView {
             tip_m: corners[0],
             target_m: corners[2],
             block: None,
+            obstacle: None,
             floor: model.model.body("block").is_ok(),
         };
         LiveView {

@@ -8,15 +8,16 @@ use crate::xml::{num, nums, XmlWriter};
 
 /// Writes `<default>`: every hinge about the plane's normal with the
 /// segment's stiffness and `hinge_damping_n_m_s_per_rad`, every geom a
-/// capsule of the arm's radius colliding as `contype` (0: with nothing; the
-/// scene passes 0 when a contact skin collides instead).
+/// capsule of the arm's radius colliding as `(contype, sliding friction)`
+/// (None: with nothing; the scene passes None when a contact skin collides
+/// instead).
 pub fn write_defaults(
     w: &mut XmlWriter,
     frame: &PlaneFrame,
     arm: &ArmSpec,
     disc: &Discretization,
     hinge_damping_n_m_s_per_rad: f64,
-    contype: u32,
+    contact: Option<(u32, f64)>,
 ) {
     w.open("default", &[]);
     w.leaf(
@@ -29,16 +30,17 @@ pub fn write_defaults(
             ("springref", "0".into()),
         ],
     );
-    w.leaf(
-        "geom",
-        &[
-            ("type", "capsule".into()),
-            ("size", num(arm.radius_m)),
-            ("contype", contype.to_string()),
-            ("conaffinity", "0".into()),
-            ("rgba", "0.85 0.55 0.2 1".into()),
-        ],
-    );
+    let mut geom = vec![
+        ("type", "capsule".to_string()),
+        ("size", num(arm.radius_m)),
+        ("contype", contact.map_or(0, |c| c.0).to_string()),
+        ("conaffinity", "0".into()),
+    ];
+    if let Some((_, friction)) = contact {
+        geom.push(("friction", format!("{} 0.005 0.0001", num(friction))));
+    }
+    geom.push(("rgba", "0.85 0.55 0.2 1".into()));
+    w.leaf("geom", &geom);
     w.close();
 }
 

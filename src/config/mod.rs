@@ -28,6 +28,9 @@ use std::path::Path;
 pub const PLANAR_REACH_YAML: &str = include_str!("../../configs/planar_reach.yaml");
 /// Embedded default configuration of block pushing.
 pub const BLOCK_PUSH_YAML: &str = include_str!("../../configs/block_push.yaml");
+/// Embedded default configuration of reaching around the obstacle.
+pub const PLANAR_REACH_OBSTACLE_YAML: &str =
+    include_str!("../../configs/planar_reach_obstacle.yaml");
 
 /// A whole run configuration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -57,6 +60,7 @@ fn embedded_yaml(task: TaskKind) -> &'static str {
     match task {
         TaskKind::PlanarReach => PLANAR_REACH_YAML,
         TaskKind::BlockPush => BLOCK_PUSH_YAML,
+        TaskKind::PlanarReachObstacle => PLANAR_REACH_OBSTACLE_YAML,
     }
 }
 
@@ -165,7 +169,10 @@ fn task_of(value: &serde_yaml::Value, origin: &str) -> Result<TaskKind, ConfigEr
         }),
         None => Err(ConfigError::Parse {
             origin: origin.into(),
-            message: "no `task` given (planar_reach or block_push)".into(),
+            message: format!(
+                "no `task` given ({})",
+                TaskKind::ALL.map(TaskKind::name).join(", ")
+            ),
         }),
     }
 }
@@ -182,9 +189,11 @@ fn parse_value(text: &str, origin: &str) -> Result<serde_yaml::Value, ConfigErro
 fn embedded_unvalidated(task: TaskKind) -> &'static Config {
     static REACH: std::sync::OnceLock<Config> = std::sync::OnceLock::new();
     static PUSH: std::sync::OnceLock<Config> = std::sync::OnceLock::new();
+    static OBSTACLE: std::sync::OnceLock<Config> = std::sync::OnceLock::new();
     let cell = match task {
         TaskKind::PlanarReach => &REACH,
         TaskKind::BlockPush => &PUSH,
+        TaskKind::PlanarReachObstacle => &OBSTACLE,
     };
     cell.get_or_init(|| {
         serde_yaml::from_str(embedded_yaml(task))

@@ -102,6 +102,11 @@ pub struct EnvConfig {
     /// Pushing only: half-width of the uniform noise added to each plane
     /// coordinate of the block's start, m (0 = SoMoGym's fixed start).
     pub block_start_noise_m: f64,
+    /// Standard deviation of the Gaussian noise added to each actuator's
+    /// action every action step (then clipped to [-1, 1]), fraction of max
+    /// torque (SoMoGym: 0.1 reaching around the obstacle, 0 elsewhere). Not
+    /// during the settle.
+    pub action_noise_std: f64,
 }
 
 /// How long to train and how the run folder is kept up to date.

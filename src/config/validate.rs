@@ -171,6 +171,13 @@ impl Config {
                 "0 <= x <= 0.02",
             ));
         }
+        if !(e.action_noise_std >= 0.0 && e.action_noise_std <= 1.0) {
+            return Err(out_of_range(
+                "env.action_noise_std",
+                e.action_noise_std,
+                "0 <= x <= 1",
+            ));
+        }
         self.ppo.validate()?;
         self.curriculum.validate()?;
         if let Some(mix) = self

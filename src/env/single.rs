@@ -6,7 +6,7 @@ use crate::arm::Backbone;
 use crate::error::Result;
 use crate::mujoco::Data;
 use crate::task::{ArmState, Evaluation, Goal, BACKBONE_POINTS};
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::sync::Arc;
 use std::time::Instant;
@@ -80,6 +80,9 @@ pub struct Env {
     rng: ChaCha8Rng,
     goal: Goal,
     applied_n_m: Vec<f64>,
+    /// The command each actuator holds this action step (clipped, noise
+    /// added), fraction of max torque.
+    held: Vec<f32>,
     torque_frac: Vec<f64>,
     backbone: Backbone,
     pos: Vec<[f64; 2]>,
@@ -104,7 +107,9 @@ impl Env {
             rng,
             goal: Goal {
                 target_plane_m: [0.0, 0.0],
+                target_tip_angle_rad: None,
             },
+            held: vec![0.0; nact],
             applied_n_m: vec![0.0; nact],
             torque_frac: vec![0.0; nact],
             pos: vec![[0.0; 2]; BACKBONE_POINTS],
@@ -210,6 +215,7 @@ impl Env {
             backbone_pos_m: &self.pos,
             backbone_vel_m_s: &self.vel,
             applied_torque_frac: &self.torque_frac,
+            tip_angle_rad: q.iter().sum(),
         };
         m.task.observe(&arm, &self.data, &self.goal, obs);
         self.last = m.task.evaluate(&arm, &self.data, &self.goal);
@@ -237,6 +243,35 @@ impl Env {
         Ok(info)
     }
 
+    /// The commands of this action step: `action` clipped to [-1, 1] (a
+    /// missing or non-finite entry is 0), plus the config's action noise
+    /// (one Gaussian draw per actuator from the env's own RNG, as
+    /// SoMoGym's PlanarReachingObstacle adds it), clipped again. Without
+    /// noise nothing is drawn, so the other tasks' streams are untouched.
+    fn hold(&mut self, action: &[f32]) {
+        let std = self.model.config.env.action_noise_std;
+        for (a, held) in self.held.iter_mut().enumerate() {
+            let cmd = action.get(a).copied().unwrap_or(0.0);
+            let cmd = if cmd.is_finite() {
+                cmd.clamp(-1.0, 1.0)
+            } else {
+                0.0
+            };
+            *held = if std > 0.0 {
+                let noise: f64 = self.rng.sample(rand_distr::StandardNormal);
+                (f64::from(cmd) + std * noise).clamp(-1.0, 1.0) as f32
+            } else {
+                cmd
+            };
+        }
+    }
+
+    /// The commands the env holds in the current action step (the last
+    /// action, clipped, with the action noise), fraction of max torque.
+    pub fn held_action(&self) -> &[f32] {
+        &self.held
+    }
+
     /// Like [`Env::step`] but without the automatic reset: after a done step
     /// the env keeps the episode's last state (to record it) until `reset`.
     pub fn step_held(&mut self, action: &[f32], obs: &mut [f32]) -> StepInfo {
@@ -256,19 +291,14 @@ impl Env {
         let max_step = m.torque_step_n_m;
         let mut diverged = false;
         let t_physics = Instant::now();
+        self.hold(action);
         for _ in 0..m.substeps {
-            for (a, (&ctrl, applied)) in m
+            for ((&ctrl, applied), &cmd) in m
                 .ctrl_index
                 .iter()
                 .zip(self.applied_n_m.iter_mut())
-                .enumerate()
+                .zip(&self.held)
             {
-                let cmd = action.get(a).copied().unwrap_or(0.0);
-                let cmd = if cmd.is_finite() {
-                    cmd.clamp(-1.0, 1.0)
-                } else {
-                    0.0
-                };
                 let target = f64::from(cmd) * m.max_torque_n_m;
                 let before = *applied;
                 *applied += (target - before).clamp(-max_step, max_step);

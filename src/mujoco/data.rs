@@ -270,6 +270,20 @@ impl Data {
         let i = 4 * body.0;
         [all[i], all[i + 1], all[i + 2], all[i + 3]]
     }
+    /// World position of a geom's centre (after `forward` or `step`).
+    pub fn geom_xpos(&self, geom: GeomId) -> [f64; 3] {
+        let all = raw_slice(self.raw().geom_xpos, 3 * self.model.ngeom());
+        [all[3 * geom.0], all[3 * geom.0 + 1], all[3 * geom.0 + 2]]
+    }
+    /// World direction of a geom's local z axis (a cylinder's axis), after
+    /// `forward` or `step`.
+    pub fn geom_z_axis(&self, geom: GeomId) -> [f64; 3] {
+        // xmat is the row-major rotation from local to world: local z is
+        // its third column.
+        let all = raw_slice(self.raw().geom_xmat, 9 * self.model.ngeom());
+        let m = &all[9 * geom.0..9 * geom.0 + 9];
+        [m[2], m[5], m[8]]
+    }
     /// World position of a site.
     pub fn site_xpos(&self, site: SiteId) -> [f64; 3] {
         let all = raw_slice(self.raw().site_xpos, 3 * self.model.nsite());

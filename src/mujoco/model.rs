@@ -299,6 +299,17 @@ impl Model {
     pub fn geom_body(&self, geom: GeomId) -> BodyId {
         BodyId(raw_slice(self.raw().geom_bodyid, self.ngeom())[geom.0] as usize)
     }
+    /// A geom's size parameters as MuJoCo stores them, m (a cylinder's:
+    /// radius, half-length, unused).
+    pub fn geom_size(&self, geom: GeomId) -> [f64; 3] {
+        let all = raw_slice(self.raw().geom_size, 3 * self.ngeom());
+        [all[3 * geom.0], all[3 * geom.0 + 1], all[3 * geom.0 + 2]]
+    }
+    /// A geom's friction coefficients (sliding, torsional, rolling).
+    pub fn geom_friction(&self, geom: GeomId) -> [f64; 3] {
+        let all = raw_slice(self.raw().geom_friction, 3 * self.ngeom());
+        [all[3 * geom.0], all[3 * geom.0 + 1], all[3 * geom.0 + 2]]
+    }
     /// All hinge joints, in model order.
     pub fn hinge_joints(&self) -> Vec<JointId> {
         (0..self.njnt())

@@ -2,7 +2,7 @@
 //! Foxglove: what `export` writes and `render --run` draws. Never on the
 //! training hot path.
 
-use super::{BlockPose, McapRecorder, RecordSummary, SceneFrame, StateRecord};
+use super::{BlockPose, McapRecorder, ObstaclePose, RecordSummary, SceneFrame, StateRecord};
 use crate::config::Config;
 use crate::env::{Env, EnvModel};
 use crate::error::Result;
@@ -19,7 +19,8 @@ pub enum Actor<'a> {
     Random(Box<ChaCha8Rng>),
 }
 
-/// The scene as Foxglove draws it: arm polyline, tip, target, block. Runs
+/// The scene as Foxglove draws it: arm polyline, tip, target, block or
+/// obstacle. Runs
 /// `mj_forward` first so body positions match the observation.
 pub fn scene_frame(env: &mut Env) -> Result<SceneFrame> {
     env.sync_derived()?;
@@ -35,6 +36,19 @@ pub fn scene_frame(env: &mut Env) -> Result<SceneFrame> {
         quat_wxyz: data.body_xquat(b),
         edge_m: crate::task::push_block(crate::task::block_push::BLOCK_START_M).edge_m,
     });
+    let obstacle = m.model.geom("obstacle").ok().map(|g| {
+        let centre = data.geom_xpos(g);
+        let axis = data.geom_z_axis(g);
+        let [radius_m, half_length_m, _] = m.model.geom_size(g);
+        let end = |sign: f64| -> [f64; 3] {
+            std::array::from_fn(|i| centre[i] + sign * half_length_m * axis[i])
+        };
+        ObstaclePose {
+            from_m: end(-1.0),
+            to_m: end(1.0),
+            radius_m,
+        }
+    });
     Ok(SceneFrame {
         time_s: data.time_s(),
         arm_points_m,
@@ -43,6 +57,7 @@ pub fn scene_frame(env: &mut Env) -> Result<SceneFrame> {
         target_m: m.task_kind().frame().to_world(env.goal().target_plane_m),
         floor: block.is_some(),
         block,
+        obstacle,
     })
 }
 

@@ -20,8 +20,22 @@ pub struct SceneFrame {
     pub target_m: [f64; 3],
     /// The pushed block (block_push only).
     pub block: Option<BlockPose>,
+    /// The fixed obstacle (planar_reach_obstacle only).
+    pub obstacle: Option<ObstaclePose>,
     /// Whether the scene has the floor plane z = 0 (block_push only).
     pub floor: bool,
+}
+
+/// The static cylinder of reaching around the obstacle, by its axis' two
+/// end centres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObstaclePose {
+    /// Centre of one end face.
+    pub from_m: [f64; 3],
+    /// Centre of the other end face.
+    pub to_m: [f64; 3],
+    /// Radius.
+    pub radius_m: f64,
 }
 
 /// Pose and size of the free cube of the pushing task.
@@ -38,7 +52,7 @@ pub struct BlockPose {
 /// The numbers of one step, for plotting next to the 3D view.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StateRecord {
-    /// Task name (`planar_reach`, `block_push`).
+    /// Task name (`planar_reach`, `block_push`, `planar_reach_obstacle`).
     pub task: String,
     /// Segments per actuator (N).
     pub segments: usize,

@@ -18,14 +18,15 @@ mod view;
 mod writer;
 
 pub use episodes::{export, random_actor, scene_frame, state_record, Actor};
-pub use frame::{BlockPose, SceneFrame, StateRecord};
+pub use frame::{BlockPose, ObstaclePose, SceneFrame, StateRecord};
 pub use reader::{read_recording, EpisodeRecording, Recording};
 pub use render::{
     render_frame_rgb, render_recording, RenderOptions, RenderSummary, FILMSTRIP_COLUMNS,
     FILMSTRIP_PANEL_PX, FILMSTRIP_ROWS, FILMSTRIP_SIZE_PX, FRAME_SIZE_PX,
 };
 pub use scene_update::{
-    ARM_ENTITY, BLOCK_ENTITY, FLOOR_ENTITY, SCENE_TOPIC, TARGET_ENTITY, TIP_ENTITY, WORLD_FRAME,
+    ARM_ENTITY, BLOCK_ENTITY, FLOOR_ENTITY, OBSTACLE_ENTITY, SCENE_TOPIC, TARGET_ENTITY, TIP_ENTITY,
+    WORLD_FRAME,
 };
 pub use state::{state_schema, STATE_SCHEMA_NAME, STATE_TOPIC};
 pub use writer::{McapRecorder, RecordSummary, EPISODE_GAP_S, METADATA_NAME};

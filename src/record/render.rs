@@ -9,7 +9,7 @@
 //! fontconfig and a sans-serif font (fonts-dejavu-core).
 
 use super::filmstrip::draw_filmstrip;
-use super::view::{block_outline, fit_window, Plane, Window};
+use super::view::{block_outline, fit_window, obstacle_outline, Plane, Window};
 use super::{EpisodeRecording, RecordError, Recording, SceneFrame};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -248,10 +248,11 @@ const TIP: RGBColor = RGBColor(230, 26, 26);
 const TARGET: RGBColor = RGBColor(26, 170, 51);
 const BLOCK: RGBColor = RGBColor(38, 89, 230);
 const FLOOR: RGBColor = RGBColor(236, 236, 236);
+const OBSTACLE: RGBColor = RGBColor(115, 115, 128);
 const GRID: RGBColor = RGBColor(215, 215, 215);
 
 /// Draws step `index` of `ep` into `area`: floor, axes, tip trail, target,
-/// block, arm (thick polyline with round joints), base and tip.
+/// block or obstacle, arm (thick polyline with round joints), base and tip.
 pub(crate) fn draw_panel(
     area: &DrawingArea<BitMapBackend<'_>, Shift>,
     plane: Plane,
@@ -314,6 +315,15 @@ pub(crate) fn draw_panel(
             .map_err(text)?;
         chart
             .draw_series(LineSeries::new(closed, BLOCK.stroke_width(1)))
+            .map_err(text)?;
+    }
+
+    if let Some(o) = &frame.obstacle {
+        chart
+            .draw_series([Polygon::new(
+                obstacle_outline(plane, o),
+                OBSTACLE.mix(0.85).filled(),
+            )])
             .map_err(text)?;
     }
 

@@ -6,8 +6,9 @@
 //! (base, hinges, tip: 4N+2), which rounds the joints. The spheres' centres
 //! are the polyline points exactly, which is how the reader recovers them.
 //! Other entities: `tip` (red sphere), `target` (green, translucent
-//! sphere), and for pushing `block` (blue cube with its pose) and `floor`
-//! (light grey slab whose top face is z = 0). All live in frame `world`,
+//! sphere), for pushing `block` (blue cube with its pose) and `floor`
+//! (light grey slab whose top face is z = 0), and for reaching around the
+//! obstacle `obstacle` (grey cylinder along its axis). All live in frame `world`,
 //! have lifetime 0 and `frame_locked` false, and are replaced each step by
 //! id.
 
@@ -15,7 +16,7 @@ use super::foxglove::{
     Color, CubePrimitive, CylinderPrimitive, Duration, Pose, Quaternion, SceneEntity, SceneUpdate,
     SpherePrimitive, Timestamp, Vector3,
 };
-use super::{BlockPose, RecordError, SceneFrame};
+use super::{BlockPose, ObstaclePose, RecordError, SceneFrame};
 use nalgebra as na;
 
 /// Topic of the 3D scene.
@@ -32,12 +33,15 @@ pub const TARGET_ENTITY: &str = "target";
 pub const BLOCK_ENTITY: &str = "block";
 /// Entity id of the floor.
 pub const FLOOR_ENTITY: &str = "floor";
+/// Entity id of the fixed obstacle.
+pub const OBSTACLE_ENTITY: &str = "obstacle";
 
 const ARM_COLOR: Color = rgba(1.0, 0.55, 0.1, 1.0);
 const TIP_COLOR: Color = rgba(0.9, 0.1, 0.1, 1.0);
 const TARGET_COLOR: Color = rgba(0.1, 0.75, 0.2, 0.8);
 const BLOCK_COLOR: Color = rgba(0.15, 0.35, 0.9, 1.0);
 const FLOOR_COLOR: Color = rgba(0.85, 0.85, 0.85, 1.0);
+const OBSTACLE_COLOR: Color = rgba(0.45, 0.45, 0.5, 1.0);
 
 /// Tip marker diameter as a multiple of the arm radius (just wider than
 /// the arm, so it shows without hiding the last segment).
@@ -82,6 +86,14 @@ pub(crate) fn check_frame(frame: &SceneFrame) -> Result<(), RecordError> {
         }
         if !(b.edge_m.is_finite() && b.edge_m > 0.0) {
             return bad("block edge must be finite and > 0");
+        }
+    }
+    if let Some(o) = &frame.obstacle {
+        if !(finite(&o.from_m) && finite(&o.to_m)) {
+            return bad("obstacle axis is not finite");
+        }
+        if !(o.radius_m.is_finite() && o.radius_m > 0.0) {
+            return bad("obstacle radius must be finite and > 0");
         }
     }
     Ok(())
@@ -134,6 +146,13 @@ pub(crate) fn scene_update(frame: &SceneFrame, stamp: Timestamp) -> SceneUpdate 
         block.cubes = vec![block_cube(b)];
         entities.push(block);
     }
+    if let Some(o) = &frame.obstacle {
+        let mut obstacle = entity(OBSTACLE_ENTITY);
+        let mut cylinder = segment_cylinder(o.from_m, o.to_m, 2.0 * o.radius_m);
+        cylinder.color = OBSTACLE_COLOR;
+        obstacle.cylinders = vec![cylinder];
+        entities.push(obstacle);
+    }
     if frame.floor {
         let mut floor = entity(FLOOR_ENTITY);
         floor.cubes = vec![floor_cube(frame)];
@@ -182,6 +201,22 @@ pub(crate) fn decode_scene(update: &SceneUpdate) -> Result<SceneFrame, String> {
             })
         }
     };
+    let obstacle = match find(OBSTACLE_ENTITY) {
+        None => None,
+        Some(e) => {
+            let c = e.cylinders.first().ok_or("`obstacle` has no cylinder")?;
+            let q = c.pose.orientation;
+            let rot = na::UnitQuaternion::try_new(na::Quaternion::new(q.w, q.x, q.y, q.z), 0.0)
+                .ok_or("`obstacle` has a zero orientation")?;
+            let centre = na::Vector3::from(c.pose.position.to_array());
+            let half = rot * na::Vector3::z() * (c.size.z / 2.0);
+            Some(ObstaclePose {
+                from_m: (centre - half).into(),
+                to_m: (centre + half).into(),
+                radius_m: c.size.x / 2.0,
+            })
+        }
+    };
     Ok(SceneFrame {
         time_s: 0.0,
         arm_points_m,
@@ -189,6 +224,7 @@ pub(crate) fn decode_scene(update: &SceneUpdate) -> Result<SceneFrame, String> {
         tip_m: point_of(TIP_ENTITY)?,
         target_m: point_of(TARGET_ENTITY)?,
         block,
+        obstacle,
         floor: find(FLOOR_ENTITY).is_some(),
     })
 }

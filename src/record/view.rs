@@ -1,7 +1,7 @@
 //! The 2D view a render uses: which world plane, projected to centimetres,
 //! and a fixed, equal-scale window that holds a whole episode.
 
-use super::{BlockPose, SceneFrame};
+use super::{BlockPose, ObstaclePose, SceneFrame};
 use nalgebra as na;
 use std::ops::Range;
 
@@ -21,7 +21,7 @@ impl Plane {
     pub fn for_task(task: &str, floor: bool) -> Plane {
         match task {
             "block_push" => Plane::Xy,
-            "planar_reach" => Plane::Yz,
+            "planar_reach" | "planar_reach_obstacle" => Plane::Yz,
             _ if floor => Plane::Xy,
             _ => Plane::Yz,
         }
@@ -65,7 +65,7 @@ const MARGIN_FRACTION: f64 = 0.08;
 const MARGIN_MIN_CM: f64 = 2.0;
 
 /// The smallest window of aspect `plot_px` (w, h) holding every arm point,
-/// tip, target and block corner of `frames`, plus a margin.
+/// tip, target, block corner and obstacle of `frames`, plus a margin.
 pub(crate) fn fit_window<'a>(
     plane: Plane,
     frames: impl IntoIterator<Item = &'a SceneFrame>,
@@ -88,6 +88,9 @@ pub(crate) fn fit_window<'a>(
         add(plane.project(f.target_m));
         if let Some(b) = &f.block {
             block_outline(plane, b).into_iter().for_each(&mut add);
+        }
+        if let Some(o) = &f.obstacle {
+            obstacle_outline(plane, o).into_iter().for_each(&mut add);
         }
     }
     if !(lo.0.is_finite() && hi.0.is_finite()) {
@@ -129,6 +132,30 @@ pub(crate) fn block_outline(plane: Plane, b: &BlockPose) -> Vec<(f64, f64)> {
         }
     }
     convex_hull(corners)
+}
+
+/// Outline of the obstacle seen in `plane`: convex hull of its two end
+/// circles projected (a disk when its axis is the plane's normal), in cm.
+pub(crate) fn obstacle_outline(plane: Plane, o: &ObstaclePose) -> Vec<(f64, f64)> {
+    let (a, b) = (na::Vector3::from(o.from_m), na::Vector3::from(o.to_m));
+    let axis = na::Unit::try_new(b - a, 1e-12).unwrap_or_else(na::Vector3::z_axis);
+    // Two unit vectors across the axis.
+    let helper = if axis.x.abs() < 0.9 {
+        na::Vector3::x()
+    } else {
+        na::Vector3::y()
+    };
+    let u = axis.cross(&helper).normalize();
+    let v = axis.cross(&u);
+    let mut pts = Vec::with_capacity(96);
+    for end in [a, b] {
+        for k in 0..48 {
+            let t = std::f64::consts::TAU * k as f64 / 48.0;
+            let p = end + o.radius_m * (t.cos() * u + t.sin() * v);
+            pts.push(plane.project(p.into()));
+        }
+    }
+    convex_hull(pts)
 }
 
 /// Andrew's monotone chain; counter-clockwise, no repeated first point.
@@ -234,6 +261,7 @@ mod tests {
             tip_m: [0.0, 0.1, -0.4],
             target_m: [0.0, -0.2, -0.3],
             block: None,
+            obstacle: None,
             floor: false,
         };
         let w = fit_window(Plane::Yz, &[f], (500, 400));

@@ -5,14 +5,17 @@ use super::{SceneObject, SceneSpec};
 use crate::arm::chain::{write_actuation, write_chain, write_defaults};
 use crate::arm::{ArmError, Discretization};
 use crate::task::block_push::BlockSpec;
+use crate::task::planar_reach_obstacle::ObstacleSpec;
 use crate::xml::{num, nums, XmlWriter};
 
-/// Collision bit masks: the arm touches only the block, the block touches
-/// the arm and the floor, the floor touches only the block.
+/// Collision bit masks: the arm touches only the block or the obstacle,
+/// the block touches the arm and the floor, the floor touches only the
+/// block, the obstacle only the arm.
 pub(super) const ARM_CONTYPE: u32 = 2;
 const BLOCK_CONTYPE: u32 = 1;
 const BLOCK_CONAFFINITY: u32 = 3;
 const FLOOR_CONTYPE: u32 = 1;
+const OBSTACLE_CONAFFINITY: u32 = ARM_CONTYPE;
 
 /// Writes the scene as MJCF text.
 pub fn write_scene(scene: &SceneSpec) -> Result<String, ArmError> {
@@ -44,23 +47,17 @@ pub fn write_scene(scene: &SceneSpec) -> Result<String, ArmError> {
     }
     w.close();
 
-    let touches_block = scene
-        .objects
-        .iter()
-        .any(|o| matches!(o, SceneObject::Block(_)));
-    // With a skin, the skin collides and the capsules only show the arm.
-    let arm_contype = if touches_block && scene.skin.is_none() {
-        ARM_CONTYPE
-    } else {
-        0
-    };
+    // With a skin, the skin collides and the capsules only show the arm;
+    // without one, the capsules collide with the touched object's friction
+    // (MuJoCo takes the larger of a pair's two).
+    let capsule_contact = touched_friction(scene).filter(|_| scene.skin.is_none());
     write_defaults(
         &mut w,
         &scene.frame,
         &scene.arm,
         &disc,
         scene.physics.hinge_damping(&disc),
-        arm_contype,
+        capsule_contact.map(|friction| (ARM_CONTYPE, friction)),
     );
 
     w.open("worldbody", &[]);
@@ -69,6 +66,7 @@ pub fn write_scene(scene: &SceneSpec) -> Result<String, ArmError> {
             SceneObject::Floor { friction } => write_floor(&mut w, *friction),
             SceneObject::Target { plane_m } => write_target(&mut w, scene, *plane_m),
             SceneObject::Block(block) => write_block(&mut w, scene, block),
+            SceneObject::Obstacle(obstacle) => write_obstacle(&mut w, scene, obstacle),
         }
     }
     write_chain(&mut w, &scene.frame, &scene.arm, &disc, scene.skin.as_ref());
@@ -168,18 +166,23 @@ fn header_lines(scene: &SceneSpec, disc: &Discretization) -> Vec<String> {
     .collect()
 }
 
+/// The sliding friction of what the arm touches (None when it touches
+/// nothing).
+fn touched_friction(scene: &SceneSpec) -> Option<f64> {
+    scene.objects.iter().find_map(SceneObject::arm_friction)
+}
+
 /// The header's account of how the arm collides (none for a scene whose
 /// arm touches nothing).
 fn contact_line(scene: &SceneSpec) -> Option<String> {
-    let touches = scene
-        .objects
-        .iter()
-        .any(|o| matches!(o, SceneObject::Block(_)));
-    Some(match (&scene.skin, touches) {
-        (_, false) => return None,
-        (None, true) => "Contact: the segment capsules collide, MuJoCo's default solref/solimp (their contact points, and so a push's stiffness, grow with N: the capsules overlap)".into(),
-        (Some(c), true) => format!(
-            "Contact: a skin of {} spheres of the arm's radius at fixed arc positions (every {} m; geoms skin0..), which alone collide (the capsules only show the arm), so the arm's contact points and their softness are the same at every N; solref {} s, solimp {} {} (impedance at 0 and 1 mm), friction {}, priority over the block's parameters",
+    let touched = match scene.objects.iter().find(|o| o.arm_friction().is_some())? {
+        SceneObject::Obstacle(_) => "obstacle",
+        _ => "block",
+    };
+    Some(match &scene.skin {
+        None => format!("Contact: the segment capsules collide, MuJoCo's default solref/solimp, friction {} (their contact points, and so a contact's stiffness, grow with N: the capsules overlap)", num(touched_friction(scene).unwrap_or(1.0))),
+        Some(c) => format!(
+            "Contact: a skin of {} spheres of the arm's radius at fixed arc positions (every {} m; geoms skin0..), which alone collide (the capsules only show the arm), so the arm's contact points and their softness are the same at every N; solref {} s, solimp {} {} (impedance at 0 and 1 mm), friction {}, priority over the {touched}'s parameters",
             c.spheres,
             num(scene.arm.length_m / c.spheres as f64),
             num(c.timeconst_s),
@@ -218,4 +221,31 @@ fn write_block(w: &mut XmlWriter, scene: &SceneSpec, block: &BlockSpec) {
         ],
     );
     w.close();
+}
+
+/// The obstacle: a static geom of the world, a cylinder whose axis is the
+/// plane's normal (`fromto` its two end centres), touching only the arm.
+fn write_obstacle(w: &mut XmlWriter, scene: &SceneSpec, obstacle: &ObstacleSpec) {
+    let centre = scene.frame.to_world(obstacle.centre_plane_m);
+    let normal = scene.frame.hinge_axis();
+    let end = |sign: f64| {
+        std::array::from_fn::<f64, 3, _>(|i| centre[i] + sign * obstacle.half_length_m * normal[i])
+    };
+    let (a, b) = (end(-1.0), end(1.0));
+    w.leaf(
+        "geom",
+        &[
+            ("name", "obstacle".into()),
+            ("type", "cylinder".into()),
+            ("size", num(obstacle.radius_m)),
+            ("fromto", format!("{} {}", nums(&a), nums(&b))),
+            ("contype", "0".into()),
+            ("conaffinity", OBSTACLE_CONAFFINITY.to_string()),
+            (
+                "friction",
+                format!("{} 0.005 0.0001", num(obstacle.friction)),
+            ),
+            ("rgba", "0.45 0.45 0.5 1".into()),
+        ],
+    );
 }

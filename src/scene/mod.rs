@@ -14,6 +14,7 @@ pub use physics::PhysicsOptions;
 use crate::arm::{ArmError, ArmSpec, ContactSkin, PlaneFrame};
 use crate::config::Config;
 use crate::task::block_push::{self, BlockSpec};
+use crate::task::planar_reach_obstacle::{self, ObstacleSpec};
 use crate::task::{planar_reach, TaskKind};
 use crate::xml::num;
 
@@ -39,6 +40,20 @@ pub enum SceneObject {
     },
     /// A free cube resting on the floor (body, joint and geom `block`).
     Block(BlockSpec),
+    /// A static cylinder across the plane (geom `obstacle` of the world).
+    Obstacle(ObstacleSpec),
+}
+
+impl SceneObject {
+    /// The sliding friction of the arm's contact with it, when the arm
+    /// touches it.
+    pub fn arm_friction(&self) -> Option<f64> {
+        match self {
+            SceneObject::Block(b) => Some(b.friction),
+            SceneObject::Obstacle(o) => Some(o.friction),
+            SceneObject::Floor { .. } | SceneObject::Target { .. } => None,
+        }
+    }
 }
 
 /// Everything needed to write one scene.
@@ -103,12 +118,23 @@ pub fn task_scene(config: &Config, segments: usize) -> Result<SceneSpec, ArmErro
                 ],
             )
         }
+        TaskKind::PlanarReachObstacle => (
+            format!(
+                "planar reaching around an obstacle; arm hangs along -z, gravity {} m/s^2 along it, static cylinder beside it, mocap target",
+                num(g)
+            ),
+            physics,
+            vec![
+                SceneObject::Target {
+                    plane_m: planar_reach::TARGET_AT_BUILD_M,
+                },
+                SceneObject::Obstacle(planar_reach_obstacle::somogym_obstacle()),
+            ],
+        ),
     };
-    // The arm touches the block (with the block's friction); nothing else.
-    let touched_friction = objects.iter().find_map(|o| match o {
-        SceneObject::Block(b) => Some(b.friction),
-        _ => None,
-    });
+    // The arm touches the block or the obstacle (with its friction);
+    // nothing else.
+    let touched_friction = objects.iter().find_map(SceneObject::arm_friction);
     let skin = touched_friction
         .filter(|_| config.contact.skin_spheres > 0)
         .map(|friction| ContactSkin {

@@ -172,6 +172,7 @@ impl Task for BlockPush {
         data.mocap_pos_mut()[3 * self.target_mocap..3 * self.target_mocap + 3].copy_from_slice(&t);
         Goal {
             target_plane_m: TARGET_M,
+            target_tip_angle_rad: None,
         }
     }
 

@@ -7,6 +7,7 @@
 pub mod block_push;
 pub mod observation;
 pub mod planar_reach;
+pub mod planar_reach_obstacle;
 pub mod reward;
 
 pub use block_push::{push_block, PUSH_FRAME};
@@ -26,6 +27,9 @@ pub enum TaskKind {
     PlanarReach,
     /// Push a block on a floor to a target.
     BlockPush,
+    /// Reach around a fixed obstacle to a target beyond it, with a tip
+    /// direction asked for.
+    PlanarReachObstacle,
 }
 
 impl TaskKind {
@@ -34,6 +38,7 @@ impl TaskKind {
         match self {
             TaskKind::PlanarReach => "planar_reach",
             TaskKind::BlockPush => "block_push",
+            TaskKind::PlanarReachObstacle => "planar_reach_obstacle",
         }
     }
 
@@ -44,16 +49,23 @@ impl TaskKind {
                 "Move the tip to a target in the plane (gravity along the arm)"
             }
             TaskKind::BlockPush => "Push a block on a floor to a target",
+            TaskKind::PlanarReachObstacle => {
+                "Reach around a fixed obstacle to a target beyond it (planar, gravity along the arm)"
+            }
         }
     }
 
-    /// Both tasks.
-    pub const ALL: [TaskKind; 2] = [TaskKind::PlanarReach, TaskKind::BlockPush];
+    /// Every task.
+    pub const ALL: [TaskKind; 3] = [
+        TaskKind::PlanarReach,
+        TaskKind::BlockPush,
+        TaskKind::PlanarReachObstacle,
+    ];
 
     /// The plane the task's arm bends in.
     pub fn frame(self) -> PlaneFrame {
         match self {
-            TaskKind::PlanarReach => REACH_FRAME,
+            TaskKind::PlanarReach | TaskKind::PlanarReachObstacle => REACH_FRAME,
             TaskKind::BlockPush => PUSH_FRAME,
         }
     }
@@ -63,6 +75,7 @@ impl TaskKind {
         match self {
             TaskKind::PlanarReach => &planar_reach::LAYOUT,
             TaskKind::BlockPush => &block_push::LAYOUT,
+            TaskKind::PlanarReachObstacle => &planar_reach_obstacle::LAYOUT,
         }
     }
 
@@ -75,6 +88,9 @@ impl TaskKind {
                 self.frame(),
                 block_start_noise_m,
             )?),
+            TaskKind::PlanarReachObstacle => Box::new(
+                planar_reach_obstacle::PlanarReachObstacle::new(model, self.frame())?,
+            ),
         })
     }
 }
@@ -101,6 +117,9 @@ pub struct ArmState<'a> {
     pub backbone_vel_m_s: &'a [[f64; 2]],
     /// Applied torque per actuator, fraction of the max torque.
     pub applied_torque_frac: &'a [f64],
+    /// The tip's direction from +along: the sum of the hinge angles, rad
+    /// (positive toward +lateral, as every hinge turns).
+    pub tip_angle_rad: f64,
 }
 
 impl ArmState<'_> {
@@ -115,6 +134,10 @@ impl ArmState<'_> {
 pub struct Goal {
     /// Target, plane coordinates, m.
     pub target_plane_m: [f64; 2],
+    /// The tip angle asked for (reaching around the obstacle: SoMoGym's
+    /// convention, see `planar_reach_obstacle`), rad; None when the task
+    /// asks for no direction.
+    pub target_tip_angle_rad: Option<f64>,
 }
 
 /// Reward and status of one action step.

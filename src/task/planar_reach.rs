@@ -21,21 +21,26 @@ pub const REACH_FRAME: PlaneFrame = PlaneFrame {
 /// coordinates, m.
 pub const TARGET_AT_BUILD_M: [f64; 2] = [0.0, 0.07];
 
+/// The target's position, shared by both reaching tasks.
+pub const TARGET_POS: ObsField = ObsField {
+    name: "target_pos_m",
+    len: 2,
+    doc: "target, plane (lateral, along), m",
+};
+/// The tip-to-target vector, shared by both reaching tasks.
+pub const TIP_TO_TARGET: ObsField = ObsField {
+    name: "tip_to_target_m",
+    len: 2,
+    doc: "target minus tip (the last backbone point), m",
+};
+
 /// The reaching observation (88 entries).
 pub static LAYOUT: ObsLayout = ObsLayout {
     fields: &[
-        ObsField {
-            name: "target_pos_m",
-            len: 2,
-            doc: "target, plane (lateral, along), m",
-        },
+        TARGET_POS,
         BACKBONE_POS,
         BACKBONE_VEL,
-        ObsField {
-            name: "tip_to_target_m",
-            len: 2,
-            doc: "target minus tip (the last backbone point), m",
-        },
+        TIP_TO_TARGET,
         APPLIED_TORQUE,
     ],
 };
@@ -96,6 +101,7 @@ impl Task for PlanarReach {
         data.mocap_pos_mut()[3 * self.target_mocap..3 * self.target_mocap + 3].copy_from_slice(&w);
         Goal {
             target_plane_m: target,
+            target_tip_angle_rad: None,
         }
     }
 

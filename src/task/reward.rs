@@ -24,6 +24,12 @@ pub fn reach_reward(d_cm: f64) -> f64 {
     -10.0 * d_cm + distance_bonus(d_cm)
 }
 
+/// Reaching around the obstacle: reaching's reward and -0.1 x the size of
+/// the tip orientation error (rad), SoMoGym's `tip_orientation_reward`.
+pub fn reach_obstacle_reward(d_cm: f64, orientation_error_rad: f64) -> f64 {
+    reach_reward(d_cm) - 0.1 * orientation_error_rad.abs()
+}
+
 /// Block pushing: -10 m - 10 d + bonuses on d; d = block-target and
 /// m = tip-block distance (cm).
 pub fn push_reward(tip_block_cm: f64, block_target_cm: f64) -> f64 {

@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use complexity_curriculum::record::{
-    BlockPose, McapRecorder, RecordSummary, SceneFrame, StateRecord,
+    BlockPose, McapRecorder, ObstaclePose, RecordSummary, SceneFrame, StateRecord,
 };
 use std::path::Path;
 
@@ -59,6 +59,11 @@ pub fn frame(task: &str, n: usize, episode: usize, step: usize) -> SceneFrame {
             [0.0, 0.15, -0.3]
         },
         block,
+        obstacle: (task == "planar_reach_obstacle").then_some(ObstaclePose {
+            from_m: [-0.015, 0.015, -0.06],
+            to_m: [0.015, 0.015, -0.06],
+            radius_m: 0.01,
+        }),
         floor: push,
     }
 }

@@ -1,0 +1,114 @@
+# Planar reaching around an obstacle (SoMoGym's PlanarReachingObstacle-v0: its
+# PlanarReaching with a fixed cylinder of radius 1 cm at (1.5, 6) cm, tangent to
+# the rest arm; targets at lateral 2.75-4 cm, along 5-8 cm beyond it, a target
+# tip angle, action noise), the defaults embedded in the binary. A file given
+# with --config needs only the fields it changes.
+task: planar_reach_obstacle
+
+# The soft arm, SI units. Defaults behave like SoMoGym's arm.
+arm:
+  length_m: 0.1                  # total length, m (SoMoGym: 10 units)
+  actuators: 4                   # actuators in series, one bending axis each
+  radius_m: 0.005                # cross-section radius, m
+  mass_kg: 0.01                  # total mass, kg
+  bending_stiffness_n_m2: 5.0e-4 # EI of the continuous arm, N m^2
+  damping_time_s: 0.04           # joint damping / joint stiffness, s (settles a step in ~0.3 s)
+  max_bend_rad: 2.86             # bend of one free actuator at full torque, rad
+
+physics:
+  physics_dt_s: auto             # physics step, s (a divisor of env.action_time_s), or auto: the
+                                 # largest faithful step measured per N (fidelity --sweep)
+  integrator: auto               # euler | implicit | rk4, or auto (measured per N)
+  solver_iterations: 100         # constraint solver iterations per step
+  solver_tolerance: 1.0e-8       # constraint solver tolerance
+  solver: newton                 # newton | pgs | cg (newton: MuJoCo's default, cheapest under contact)
+  jacobian: auto                 # dense | sparse | auto (MuJoCo: dense below 60 dofs)
+  spring_midpoint: 0.3           # c: Euler's spring acts at (1-c) q_k + c q_k+1 (hinge damping
+                                 # + c dt stiffness; vanishes as dt -> 0); the auto table assumes 0.3
+
+# How the arm collides with the obstacle (its only contact; friction 0.25 as SoMoGym's
+# PyBullet product 0.5 x 0.5).
+contact:
+  skin_spheres: 80               # collision spheres of the arm's radius every L/80 = 1.25 mm of arc,
+                                 # the same at every N (0 = the segment capsules collide: contact
+                                 # points, and the push's stiffness, grow with N; fidelity --contact)
+  timeconst_s: 0.02              # the skin's contact time constant (MuJoCo solref), s
+  impedance: [0.9, 0.95]         # the skin's solimp dmin, dmax (impedance at 0 and 1 mm penetration)
+
+env:
+  action_time_s: 0.01            # each action is held this long, s
+  episode_steps: 100             # action steps per episode
+  torque_rate_per_s: 0.4         # torque ramp, fraction of max torque per s (SoMoGym: 0.4)
+  settle_time_s: 0.5             # zero-action settling of the rest state, s (once per model)
+  gravity_factor: 0.25           # fraction of 9.81 m/s^2, along the arm (SoMoGym: 0.25)
+  block_start_noise_m: 0.0       # pushing only; unused here
+  action_noise_std: 0.1          # Gaussian noise on each action every step, then clipped to [-1, 1],
+                                 # fraction of max torque (SoMoGym: 0.1; none during the settle)
+
+# PPO (CleanRL's ppo_continuous_action names and details).
+ppo:
+  num_envs: 32                   # parallel environments per rollout
+  num_steps: 100                 # rollout length per env between updates (env steps): one whole
+                                 # episode, so every batch holds every phase of the ramp
+  num_minibatches: 16            # minibatches per epoch (batch 3200 -> 200 each)
+  update_epochs: 5               # passes over the rollout per update
+  learning_rate: 1.0e-3          # Adam step size at the start
+  anneal_lr: true                # decay the step size linearly to 0
+  gamma: 0.99                    # discount per env step
+  gae_lambda: 0.95               # GAE lambda
+  norm_adv: true                 # normalize advantages per minibatch
+  clip_coef: 0.2                 # surrogate clipping range
+  clip_vloss: true               # clip the value change as well
+  ent_coef: 0.0                  # entropy bonus weight
+  vf_coef: 0.5                   # value loss weight
+  max_grad_norm: 0.5             # global gradient-norm clip
+  target_kl: null                # stop an update early above this KL (nats); null = never
+  actor_hidden: [64, 64]         # actor hidden widths (tanh)
+  critic_hidden: [64, 64]        # critic hidden widths (tanh)
+  init_log_std: -1.0             # initial log std of the Gaussian policy
+  norm_obs: true                 # running observation normalization (saved with the policy)
+  norm_reward: true              # scale rewards by the running return std
+  obs_clip: 10.0                 # clip normalized observations to +-this
+  reward_clip: 10.0              # clip scaled rewards to +-this
+  adam_eps: 1.0e-5               # Adam epsilon
+
+# How rollouts are collected (was ppo.rollout_workers / ppo.overlap / ppo.overlap_decoupled).
+rollout:
+  mode: workers                  # sync | workers (each owns a chunk of the envs and a policy copy: no
+                                 # per-step join) | overlap (collect the next rollout during the update:
+                                 # 1.4-1.8x faster, but learns less per step early: EXPERIMENTS.md)
+  overlap_decoupled: true        # with overlap: clip against the policy before the update, weight by its ratio to the acting one
+
+train:
+  total_steps: 2500000          # env steps to train (--steps); reaching's budget
+  segments: 5                    # segments per actuator at one fidelity (--segments)
+  env_threads: 2                 # env worker threads (--threads); the learner uses one between rollouts
+  seed: 0                        # seed (--seed)
+  checkpoint_every_updates: 10   # checkpoint cadence (also at the end and on Ctrl-C)
+  keep_checkpoints: 3            # checkpoints kept
+  plot_every_updates: 10         # plots/training.png refresh cadence
+  eval_every_steps: 100000       # top-N evaluation cadence, env steps (0 = never); excluded from wall_s
+  eval_episodes: 50              # episodes per evaluation (deterministic actions)
+  eval_seed: 777001              # seed of the evaluation episodes: the same in every arm
+  eval_segments: null            # top N to evaluate at; null = the last curriculum stage
+
+# The fidelity curriculum (the thesis's schedule). `train --segments N` turns it off.
+curriculum:
+  enabled: true                  # train through the stages when --segments is not given
+  # Reaching's schedule, not yet measured on this task (issue 24: the compare that sets this
+  # task's default is still to run). On reaching (EXPERIMENTS.md, issue 13) `fixed` with 80 %
+  # of the budget at N=2 and N=5 reached 90 % of constant N=15's final success in <= 0.24x its
+  # wall time.
+  stages: [2, 5, 15]             # segments per actuator of each stage, rising
+  rule: fixed                    # fixed | adaptive | gap (transfer gap, needs eval_every_steps)
+  stage_fractions: [4, 4, 2]     # fixed rule: share of the step budget per stage (40/40/20 %)
+  success_threshold: 0.6         # adaptive: smoothed training success that ends a stage
+  window_updates: 5              # adaptive: updates averaged for success and plateau (16k steps)
+  plateau_min_gain: 20.0         # adaptive: smoothed return gain (per window) below which a stage has plateaued
+  min_stage_fraction: 0.05       # adaptive/gap: shortest stage, fraction of the budget
+  max_stage_fraction: 0.45       # adaptive/gap: longest non-final stage, fraction of the budget
+  gap_tolerance: 0.1             # gap: leave when current-N success exceeds top-N success by this
+  gap_patience_evals: 3          # gap: evaluations over which the top-N return must improve
+  gap_plateau_min_gain: 100.0    # gap: top-N return gain (best of the last evals) below which to leave
+  # mix: [{5: 0.75, 20: 0.25}, {20: 1.0}]   # optional, one entry per stage: the share of the
+                                 # rollout's envs at each N (a mixed-fidelity batch; the stage's N among them)
