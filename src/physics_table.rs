@@ -71,8 +71,14 @@ const PUSH_TABLE: [(usize, f64); 6] = [
 ];
 /// Three physics steps per 10 ms action.
 const PUSH_DT_S: f64 = 0.01 / 3.0;
-/// Reaching around the obstacle: (N, step in s), Euler everywhere.
-/// PROVISIONAL, to be measured.
+/// Reaching around the obstacle: (N, step in s), Euler everywhere:
+/// pushing's 10/3 ms, NOT measured for this task (issue 24 left the
+/// `fidelity --task planar_reach_obstacle --segments N --sweep` and
+/// `--divergence 1000` runs to a quiet machine). Pushing's step, not
+/// reaching's 5 ms: the arm touches the obstacle through the same contact
+/// skin as pushing's block, and pushing's 5 ms was within 0.02 mm of the
+/// tolerance there; reaching's folded Euler step needs a scene without
+/// contact.
 const OBSTACLE_TABLE: [(usize, f64); 6] = [
     (1, PUSH_DT_S),
     (2, PUSH_DT_S),

@@ -76,7 +76,12 @@ fn bad_arguments_exit_2_naming_the_argument_and_write_nothing() {
             "--out",
             out,
         ],
-        &["--task", "planar_reach", "block_push", "planar_reach_obstacle"],
+        &[
+            "--task",
+            "planar_reach",
+            "block_push",
+            "planar_reach_obstacle",
+        ],
     );
     assert!(
         !dir.path().join("scenes").exists(),

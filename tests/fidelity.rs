@@ -90,9 +90,19 @@ fn only_the_block_and_the_floor_touch_at_rest() {
         model.settled.restore(&mut data);
         data.forward().unwrap();
         // Reaching has collisions off; pushing only the block's four floor
-        // corners (the arm lies on the floor's height but is masked out).
-        let want = if task == TaskKind::BlockPush { 4 } else { 0 };
-        assert_eq!(data.ncon(), want, "{task}");
+        // corners (the arm lies on the floor's height but is masked out);
+        // the obstacle, tangent to the rest arm, at most touches it.
+        match task {
+            TaskKind::PlanarReachObstacle => {
+                let obstacle = model.model.geom("obstacle").unwrap();
+                for c in data.contacts() {
+                    assert!(c.geoms.contains(&obstacle), "{task}: {c:?}");
+                    assert!(c.dist_m.abs() < 1e-6, "{task}: {c:?}");
+                }
+            }
+            TaskKind::BlockPush => assert_eq!(data.ncon(), 4, "{task}"),
+            TaskKind::PlanarReach => assert_eq!(data.ncon(), 0, "{task}"),
+        }
     }
 }
 
@@ -108,6 +118,7 @@ fn task_list() -> Vec<TaskKind> {
     match std::env::var("FIDELITY_TASK").as_deref() {
         Ok("planar_reach") => vec![TaskKind::PlanarReach],
         Ok("block_push") => vec![TaskKind::BlockPush],
+        Ok("planar_reach_obstacle") => vec![TaskKind::PlanarReachObstacle],
         _ => TaskKind::ALL.to_vec(),
     }
 }

@@ -275,7 +275,9 @@ fn observation_and_reward_terms_match_hand_computed_values() {
         );
         assert_eq!(e.success, want_success);
         assert!(!e.terminated);
-        assert!((e.distance_cm - 100.0 * (target[0] - tip[0]).hypot(target[1] - tip[1])).abs() < 1e-9);
+        assert!(
+            (e.distance_cm - 100.0 * (target[0] - tip[0]).hypot(target[1] - tip[1])).abs() < 1e-9
+        );
     }
     assert!((orientation_error_rad(3.0, 0.5) - (3.5 - 2.0 * PI)).abs() < 1e-12);
     assert_eq!(wrap_angle_rad(-PI), -PI);
@@ -327,11 +329,15 @@ fn action_noise_is_somogyms_and_only_this_tasks() {
     }
     let mean = draws.iter().sum::<f64>() / draws.len() as f64;
     let std = (draws.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / draws.len() as f64).sqrt();
-    assert!(mean.abs() < 0.005 && (std - 0.1).abs() < 0.005, "{mean} {std}");
+    assert!(
+        mean.abs() < 0.005 && (std - 0.1).abs() < 0.005,
+        "{mean} {std}"
+    );
     // Near the limit the noisy command is clipped to [-1, 1].
     let mut clipped = 0;
     for _ in 0..200 {
-        env.step(&[0.95, -0.95, 0.95, 2.0], &mut obs, &mut fin).unwrap();
+        env.step(&[0.95, -0.95, 0.95, 2.0], &mut obs, &mut fin)
+            .unwrap();
         let held = env.held_action();
         assert!(held.iter().all(|h| h.abs() <= 1.0), "{held:?}");
         clipped += held.iter().filter(|h| h.abs() == 1.0).count();
