@@ -75,9 +75,9 @@ pub struct SceneSpec {
     pub physics: PhysicsOptions,
     /// The task's objects, in the order they are written.
     pub objects: Vec<SceneObject>,
-    /// How the arm touches them: a contact skin (`contact.skin_spheres`
-    /// > 0), or None for the segment capsules (or when there is nothing to
-    /// touch).
+    /// How the arm touches them: a contact skin (when
+    /// `contact.skin_spheres` is above 0), or None for the segment capsules
+    /// (or when there is nothing to touch).
     pub skin: Option<ContactSkin>,
 }
 
