@@ -72,13 +72,16 @@ const PUSH_TABLE: [(usize, f64); 6] = [
 /// Three physics steps per 10 ms action.
 const PUSH_DT_S: f64 = 0.01 / 3.0;
 /// Reaching around the obstacle: (N, step in s), Euler everywhere:
-/// pushing's 10/3 ms, NOT measured for this task (issue 24 left the
-/// `fidelity --task planar_reach_obstacle --segments N --sweep` and
-/// `--divergence 1000` runs to a quiet machine). Pushing's step, not
+/// pushing's 10/3 ms, NOT a measured faithful step. Pushing's, not
 /// reaching's 5 ms: the arm touches the obstacle through the same contact
-/// skin as pushing's block, and pushing's 5 ms was within 0.02 mm of the
-/// tolerance there; reaching's folded Euler step needs a scene without
-/// contact.
+/// skin as pushing's block (reaching's folded Euler step needs a scene
+/// without contact). The judge (random episodes, none skipped, and the two
+/// scripted sweeps into the obstacle) fails it at N=5: backbone RMS / max
+/// 1.10 / 6.25 mm at 10/3 ms, and still 0.56 / 3.70 mm at 1 ms, so the
+/// error is not first order in dt: the arm's path in contact is sensitive
+/// (which way it slides round the obstacle), as pushing's arm is once it
+/// hits the block, and the judge must set such episodes apart before a
+/// step can be measured (issue 24, open).
 const OBSTACLE_TABLE: [(usize, f64); 6] = [
     (1, PUSH_DT_S),
     (2, PUSH_DT_S),
