@@ -28,6 +28,7 @@ pub fn default_physics(task: TaskKind, segments: usize) -> ResolvedPhysics {
     let table: &[(usize, f64)] = match task {
         TaskKind::PlanarReach => &REACH_TABLE,
         TaskKind::BlockPush => &PUSH_TABLE,
+        TaskKind::PlanarReachObstacle => &OBSTACLE_TABLE,
     };
     let dt = table
         .iter()
@@ -70,3 +71,22 @@ const PUSH_TABLE: [(usize, f64); 6] = [
 ];
 /// Three physics steps per 10 ms action.
 const PUSH_DT_S: f64 = 0.01 / 3.0;
+/// Reaching around the obstacle: (N, step in s), Euler everywhere:
+/// pushing's 10/3 ms, NOT a measured faithful step. Pushing's, not
+/// reaching's 5 ms: the arm touches the obstacle through the same contact
+/// skin as pushing's block (reaching's folded Euler step needs a scene
+/// without contact). The judge (random episodes, none skipped, and the two
+/// scripted sweeps into the obstacle) fails it at N=5: backbone RMS / max
+/// 1.10 / 6.25 mm at 10/3 ms, and still 0.56 / 3.70 mm at 1 ms, so the
+/// error is not first order in dt: the arm's path in contact is sensitive
+/// (which way it slides round the obstacle), as pushing's arm is once it
+/// hits the block, and the judge must set such episodes apart before a
+/// step can be measured (issue 24, open).
+const OBSTACLE_TABLE: [(usize, f64); 6] = [
+    (1, PUSH_DT_S),
+    (2, PUSH_DT_S),
+    (5, PUSH_DT_S),
+    (10, PUSH_DT_S),
+    (15, PUSH_DT_S),
+    (20, PUSH_DT_S),
+];
