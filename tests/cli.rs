@@ -147,23 +147,22 @@ fn a_config_with_an_unknown_key_or_bad_value_is_rejected_by_field_name() {
     assert!(!dir.path().join("o").exists());
 }
 
-#[test]
-fn the_obstacle_task_exports_its_obstacle_and_renders() {
-    let dir = tempfile::tempdir().unwrap();
-    let mcap = dir.path().join("obstacle.mcap");
+/// `export --random` of `episodes` episodes of `task` at N=2 into `mcap`;
+/// returns its stdout.
+fn export_random(task: &str, episodes: &str, mcap: &std::path::Path) -> String {
     let out = bin()
         .args([
             "export",
             "--random",
             "--task",
-            "planar_reach_obstacle",
+            task,
             "--segments",
             "2",
             "--episodes",
-            "1",
+            episodes,
             "--out",
         ])
-        .arg(&mcap)
+        .arg(mcap)
         .output()
         .unwrap();
     assert!(
@@ -171,6 +170,31 @@ fn the_obstacle_task_exports_its_obstacle_and_renders() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// `render --in mcap --out frames` succeeds and draws a filmstrip.
+fn render_filmstrip(mcap: &std::path::Path, frames: &std::path::Path) {
+    let out = bin()
+        .args(["render", "--in"])
+        .arg(mcap)
+        .arg("--out")
+        .arg(frames)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(frames.join("ep000_filmstrip.png").metadata().unwrap().len() > 10_000);
+}
+
+#[test]
+fn the_obstacle_task_exports_its_obstacle_and_renders() {
+    let dir = tempfile::tempdir().unwrap();
+    let mcap = dir.path().join("obstacle.mcap");
+    export_random("planar_reach_obstacle", "1", &mcap);
     let rec = complexity_curriculum::record::read_recording(&mcap).unwrap();
     assert_eq!(rec.task, "planar_reach_obstacle");
     assert_eq!(rec.episodes[0].frames.len(), 100);
@@ -191,46 +215,14 @@ fn the_obstacle_task_exports_its_obstacle_and_renders() {
         assert!((o.to_m[1] - o.from_m[1]).abs() < 1e-9 && (o.to_m[2] - o.from_m[2]).abs() < 1e-9);
     }
     let frames = dir.path().join("frames");
-    let out = bin()
-        .args(["render", "--in"])
-        .arg(&mcap)
-        .arg("--out")
-        .arg(&frames)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(frames.join("ep000_filmstrip.png").metadata().unwrap().len() > 10_000);
+    render_filmstrip(&mcap, &frames);
 }
 
 #[test]
 fn export_random_then_render_and_a_truncated_recording_is_an_error() {
     let dir = tempfile::tempdir().unwrap();
     let mcap = dir.path().join("push.mcap");
-    let out = bin()
-        .args([
-            "export",
-            "--random",
-            "--task",
-            "block_push",
-            "--segments",
-            "2",
-            "--episodes",
-            "2",
-            "--out",
-        ])
-        .arg(&mcap)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(String::from_utf8_lossy(&out.stdout).contains("400 messages"));
+    assert!(export_random("block_push", "2", &mcap).contains("400 messages"));
     let rec = complexity_curriculum::record::read_recording(&mcap).unwrap();
     assert_eq!(rec.episodes.len(), 2);
     assert_eq!(rec.episodes[0].frames.len(), 100);
@@ -238,19 +230,7 @@ fn export_random_then_render_and_a_truncated_recording_is_an_error() {
     assert_eq!(rec.episodes[0].frames[0].arm_points_m.len(), 10);
 
     let frames = dir.path().join("frames");
-    let out = bin()
-        .args(["render", "--in"])
-        .arg(&mcap)
-        .arg("--out")
-        .arg(&frames)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(frames.join("ep000_filmstrip.png").metadata().unwrap().len() > 10_000);
+    render_filmstrip(&mcap, &frames);
     assert_usage_error(
         &[
             "render",
