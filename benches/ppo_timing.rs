@@ -4,7 +4,7 @@
 //! 2048 in 4 minibatches x 10 epochs) and one `act` over 8 envs:
 //! `cargo bench --bench ppo_timing`.
 
-use complexity_curriculum::ppo::{Learner, PpoConfig, RolloutBuffer};
+use complexity_curriculum::ppo::{synthetic_rollout, Learner, PpoConfig};
 use criterion::{criterion_group, criterion_main, Criterion};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -15,27 +15,9 @@ fn learner_timing(c: &mut Criterion) {
     let config = PpoConfig::default();
     let (od, ad) = (96, 4);
     let mut learner = Learner::new(od, ad, &config, 0).expect("learner");
-    let mut rng = ChaCha8Rng::seed_from_u64(0);
-    let mut buf = RolloutBuffer::new(config.num_steps, config.num_envs, od, ad);
+    let buf = synthetic_rollout(&mut learner, 0).expect("rollout");
     let n = config.num_envs;
-    while !buf.is_full() {
-        let obs: Vec<f32> = (0..n * od).map(|_| rng.gen_range(-1.0..1.0)).collect();
-        learner.observe_obs(&obs);
-        let out = learner.act(&obs, false).expect("act");
-        let r: Vec<f32> = (0..n).map(|_| rng.gen_range(-1.0..1.0)).collect();
-        let d: Vec<bool> = (0..n).map(|_| rng.gen_bool(0.01)).collect();
-        buf.push(
-            &out.norm_obs,
-            &out.actions,
-            &out.log_probs,
-            &r,
-            &d,
-            &out.values,
-        )
-        .expect("push");
-    }
-    buf.compute_gae(&vec![0.0; n], &vec![false; n], 0.99, 0.95)
-        .expect("gae");
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
     let mut group = c.benchmark_group("ppo");
     group
         .sample_size(10)
