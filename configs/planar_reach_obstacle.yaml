@@ -25,6 +25,8 @@ physics:
   jacobian: auto                 # dense | sparse | auto (MuJoCo: dense below 60 dofs)
   spring_midpoint: 0.3           # c: Euler's spring acts at (1-c) q_k + c q_k+1 (hinge damping
                                  # + c dt stiffness; vanishes as dt -> 0); the auto table assumes 0.3
+  resting_solver: null           # solver while the arm touches nothing (the block resting alone: PGS
+                                 # in a few sweeps, not Newton's nv x nv factorization); null = solver
 
 # How the arm collides with the obstacle (its only contact; friction 0.25 as SoMoGym's
 # PyBullet product 0.5 x 0.5).

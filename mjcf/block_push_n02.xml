@@ -6,16 +6,19 @@
   Per hinge: stiffness EI*N/L_act = 0.04 N m/rad, damping = stiffness x 0.04 s = 0.0016 N m s/rad
   Per segment: length 0.0125 m, mass 0.00125 kg (half of each at the two arm ends)
   Actuation: one motor per actuator on a fixed tendon (coefficient 1 on each of its N hinges); full torque 0.0572 N m bends a free actuator by 2.86 rad
-  Contact: a skin of 80 spheres of the arm's radius at fixed arc positions (every 0.00125 m; geoms skin0..), which alone collide (the capsules only show the arm), so the arm's contact points and their softness are the same at every N; solref 0.02 s, solimp 0.9 0.95 (impedance at 0 and 1 mm), friction 2, priority over the block's parameters
+  Contact: a skin of 80 spheres of the arm's radius at fixed arc positions (every 0.00125 m; geoms skin0..), which alone collide (the capsules only show the arm), so the arm's contact points and their softness are the same at every N; solref 0.02 s, solimp 0.9 0.95 (impedance at 0 and 1 mm), friction 2; the contacts are the explicit pairs under <contact> (each sphere with the block), nothing else collides
   Physics: dt 0.00333333333 s, integrator Euler, solver Newton; hinge damping written as 0.00164 N m s/rad: + 0.3 x dt x stiffness, the spring-midpoint correction of Euler's step (vanishes as dt -> 0)
 -->
 <mujoco model="block_push_n02">
   <compiler angle="radian" inertiafromgeom="false"/>
-  <option timestep="0.00333333333" integrator="Euler" gravity="0 0 -9.81" solver="Newton" iterations="100" tolerance="1e-8" jacobian="auto">
+  <option timestep="0.00333333333" integrator="Euler" gravity="0 0 -9.81" solver="Newton" iterations="100" tolerance="1e-8" jacobian="auto" collision="predefined">
   </option>
   <default>
     <joint type="hinge" axis="0 0 -1" stiffness="0.04" damping="0.00164" springref="0"/>
     <geom type="capsule" size="0.005" contype="0" conaffinity="0" rgba="0.85 0.55 0.2 1"/>
+    <default class="skin">
+      <pair condim="3" friction="2 2 0.005 0.0001 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2"/>
+    </default>
   </default>
   <worldbody>
     <geom name="floor" type="plane" size="0.3 0.3 0.01" contype="1" conaffinity="0" friction="2 0.005 0.0001" rgba="0.8 0.8 0.8 1"/>
@@ -29,118 +32,118 @@
     </body>
     <body name="base" pos="0 0 0.005">
       <geom name="base" fromto="0 0 0 0 0.00625 0"/>
-      <geom name="skin0" type="sphere" size="0.005" pos="0 0.000625 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-      <geom name="skin1" type="sphere" size="0.005" pos="0 0.001875 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-      <geom name="skin2" type="sphere" size="0.005" pos="0 0.003125 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-      <geom name="skin3" type="sphere" size="0.005" pos="0 0.004375 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-      <geom name="skin4" type="sphere" size="0.005" pos="0 0.005625 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
+      <geom name="skin0" type="sphere" size="0.005" pos="0 0.000625 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+      <geom name="skin1" type="sphere" size="0.005" pos="0 0.001875 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+      <geom name="skin2" type="sphere" size="0.005" pos="0 0.003125 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+      <geom name="skin3" type="sphere" size="0.005" pos="0 0.004375 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+      <geom name="skin4" type="sphere" size="0.005" pos="0 0.005625 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
       <body name="a0s0" pos="0 0.00625 0">
         <joint name="a0s0"/>
         <inertial pos="0 0.00625 0" mass="0.00125" diaginertia="2.40885417e-8 1.5625e-8 2.40885417e-8"/>
         <geom name="a0s0" fromto="0 0 0 0 0.0125 0"/>
-        <geom name="skin5" type="sphere" size="0.005" pos="0 0.000625 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-        <geom name="skin6" type="sphere" size="0.005" pos="0 0.001875 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-        <geom name="skin7" type="sphere" size="0.005" pos="0 0.003125 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-        <geom name="skin8" type="sphere" size="0.005" pos="0 0.004375 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-        <geom name="skin9" type="sphere" size="0.005" pos="0 0.005625 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-        <geom name="skin10" type="sphere" size="0.005" pos="0 0.006875 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-        <geom name="skin11" type="sphere" size="0.005" pos="0 0.008125 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-        <geom name="skin12" type="sphere" size="0.005" pos="0 0.009375 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-        <geom name="skin13" type="sphere" size="0.005" pos="0 0.010625 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-        <geom name="skin14" type="sphere" size="0.005" pos="0 0.011875 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
+        <geom name="skin5" type="sphere" size="0.005" pos="0 0.000625 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+        <geom name="skin6" type="sphere" size="0.005" pos="0 0.001875 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+        <geom name="skin7" type="sphere" size="0.005" pos="0 0.003125 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+        <geom name="skin8" type="sphere" size="0.005" pos="0 0.004375 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+        <geom name="skin9" type="sphere" size="0.005" pos="0 0.005625 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+        <geom name="skin10" type="sphere" size="0.005" pos="0 0.006875 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+        <geom name="skin11" type="sphere" size="0.005" pos="0 0.008125 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+        <geom name="skin12" type="sphere" size="0.005" pos="0 0.009375 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+        <geom name="skin13" type="sphere" size="0.005" pos="0 0.010625 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+        <geom name="skin14" type="sphere" size="0.005" pos="0 0.011875 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
         <body name="a0s1" pos="0 0.0125 0">
           <joint name="a0s1"/>
           <inertial pos="0 0.00625 0" mass="0.00125" diaginertia="2.40885417e-8 1.5625e-8 2.40885417e-8"/>
           <geom name="a0s1" fromto="0 0 0 0 0.0125 0"/>
-          <geom name="skin15" type="sphere" size="0.005" pos="0 0.000625 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-          <geom name="skin16" type="sphere" size="0.005" pos="0 0.001875 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-          <geom name="skin17" type="sphere" size="0.005" pos="0 0.003125 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-          <geom name="skin18" type="sphere" size="0.005" pos="0 0.004375 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-          <geom name="skin19" type="sphere" size="0.005" pos="0 0.005625 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-          <geom name="skin20" type="sphere" size="0.005" pos="0 0.006875 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-          <geom name="skin21" type="sphere" size="0.005" pos="0 0.008125 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-          <geom name="skin22" type="sphere" size="0.005" pos="0 0.009375 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-          <geom name="skin23" type="sphere" size="0.005" pos="0 0.010625 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-          <geom name="skin24" type="sphere" size="0.005" pos="0 0.011875 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
+          <geom name="skin15" type="sphere" size="0.005" pos="0 0.000625 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+          <geom name="skin16" type="sphere" size="0.005" pos="0 0.001875 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+          <geom name="skin17" type="sphere" size="0.005" pos="0 0.003125 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+          <geom name="skin18" type="sphere" size="0.005" pos="0 0.004375 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+          <geom name="skin19" type="sphere" size="0.005" pos="0 0.005625 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+          <geom name="skin20" type="sphere" size="0.005" pos="0 0.006875 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+          <geom name="skin21" type="sphere" size="0.005" pos="0 0.008125 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+          <geom name="skin22" type="sphere" size="0.005" pos="0 0.009375 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+          <geom name="skin23" type="sphere" size="0.005" pos="0 0.010625 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+          <geom name="skin24" type="sphere" size="0.005" pos="0 0.011875 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
           <body name="a1s0" pos="0 0.0125 0">
             <joint name="a1s0"/>
             <inertial pos="0 0.00625 0" mass="0.00125" diaginertia="2.40885417e-8 1.5625e-8 2.40885417e-8"/>
             <geom name="a1s0" fromto="0 0 0 0 0.0125 0"/>
-            <geom name="skin25" type="sphere" size="0.005" pos="0 0.000625 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-            <geom name="skin26" type="sphere" size="0.005" pos="0 0.001875 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-            <geom name="skin27" type="sphere" size="0.005" pos="0 0.003125 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-            <geom name="skin28" type="sphere" size="0.005" pos="0 0.004375 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-            <geom name="skin29" type="sphere" size="0.005" pos="0 0.005625 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-            <geom name="skin30" type="sphere" size="0.005" pos="0 0.006875 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-            <geom name="skin31" type="sphere" size="0.005" pos="0 0.008125 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-            <geom name="skin32" type="sphere" size="0.005" pos="0 0.009375 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-            <geom name="skin33" type="sphere" size="0.005" pos="0 0.010625 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-            <geom name="skin34" type="sphere" size="0.005" pos="0 0.011875 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
+            <geom name="skin25" type="sphere" size="0.005" pos="0 0.000625 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+            <geom name="skin26" type="sphere" size="0.005" pos="0 0.001875 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+            <geom name="skin27" type="sphere" size="0.005" pos="0 0.003125 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+            <geom name="skin28" type="sphere" size="0.005" pos="0 0.004375 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+            <geom name="skin29" type="sphere" size="0.005" pos="0 0.005625 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+            <geom name="skin30" type="sphere" size="0.005" pos="0 0.006875 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+            <geom name="skin31" type="sphere" size="0.005" pos="0 0.008125 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+            <geom name="skin32" type="sphere" size="0.005" pos="0 0.009375 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+            <geom name="skin33" type="sphere" size="0.005" pos="0 0.010625 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+            <geom name="skin34" type="sphere" size="0.005" pos="0 0.011875 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
             <body name="a1s1" pos="0 0.0125 0">
               <joint name="a1s1"/>
               <inertial pos="0 0.00625 0" mass="0.00125" diaginertia="2.40885417e-8 1.5625e-8 2.40885417e-8"/>
               <geom name="a1s1" fromto="0 0 0 0 0.0125 0"/>
-              <geom name="skin35" type="sphere" size="0.005" pos="0 0.000625 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-              <geom name="skin36" type="sphere" size="0.005" pos="0 0.001875 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-              <geom name="skin37" type="sphere" size="0.005" pos="0 0.003125 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-              <geom name="skin38" type="sphere" size="0.005" pos="0 0.004375 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-              <geom name="skin39" type="sphere" size="0.005" pos="0 0.005625 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-              <geom name="skin40" type="sphere" size="0.005" pos="0 0.006875 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-              <geom name="skin41" type="sphere" size="0.005" pos="0 0.008125 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-              <geom name="skin42" type="sphere" size="0.005" pos="0 0.009375 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-              <geom name="skin43" type="sphere" size="0.005" pos="0 0.010625 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-              <geom name="skin44" type="sphere" size="0.005" pos="0 0.011875 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
+              <geom name="skin35" type="sphere" size="0.005" pos="0 0.000625 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+              <geom name="skin36" type="sphere" size="0.005" pos="0 0.001875 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+              <geom name="skin37" type="sphere" size="0.005" pos="0 0.003125 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+              <geom name="skin38" type="sphere" size="0.005" pos="0 0.004375 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+              <geom name="skin39" type="sphere" size="0.005" pos="0 0.005625 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+              <geom name="skin40" type="sphere" size="0.005" pos="0 0.006875 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+              <geom name="skin41" type="sphere" size="0.005" pos="0 0.008125 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+              <geom name="skin42" type="sphere" size="0.005" pos="0 0.009375 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+              <geom name="skin43" type="sphere" size="0.005" pos="0 0.010625 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+              <geom name="skin44" type="sphere" size="0.005" pos="0 0.011875 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
               <body name="a2s0" pos="0 0.0125 0">
                 <joint name="a2s0"/>
                 <inertial pos="0 0.00625 0" mass="0.00125" diaginertia="2.40885417e-8 1.5625e-8 2.40885417e-8"/>
                 <geom name="a2s0" fromto="0 0 0 0 0.0125 0"/>
-                <geom name="skin45" type="sphere" size="0.005" pos="0 0.000625 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                <geom name="skin46" type="sphere" size="0.005" pos="0 0.001875 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                <geom name="skin47" type="sphere" size="0.005" pos="0 0.003125 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                <geom name="skin48" type="sphere" size="0.005" pos="0 0.004375 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                <geom name="skin49" type="sphere" size="0.005" pos="0 0.005625 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                <geom name="skin50" type="sphere" size="0.005" pos="0 0.006875 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                <geom name="skin51" type="sphere" size="0.005" pos="0 0.008125 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                <geom name="skin52" type="sphere" size="0.005" pos="0 0.009375 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                <geom name="skin53" type="sphere" size="0.005" pos="0 0.010625 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                <geom name="skin54" type="sphere" size="0.005" pos="0 0.011875 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                <geom name="skin45" type="sphere" size="0.005" pos="0 0.000625 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                <geom name="skin46" type="sphere" size="0.005" pos="0 0.001875 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                <geom name="skin47" type="sphere" size="0.005" pos="0 0.003125 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                <geom name="skin48" type="sphere" size="0.005" pos="0 0.004375 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                <geom name="skin49" type="sphere" size="0.005" pos="0 0.005625 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                <geom name="skin50" type="sphere" size="0.005" pos="0 0.006875 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                <geom name="skin51" type="sphere" size="0.005" pos="0 0.008125 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                <geom name="skin52" type="sphere" size="0.005" pos="0 0.009375 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                <geom name="skin53" type="sphere" size="0.005" pos="0 0.010625 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                <geom name="skin54" type="sphere" size="0.005" pos="0 0.011875 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
                 <body name="a2s1" pos="0 0.0125 0">
                   <joint name="a2s1"/>
                   <inertial pos="0 0.00625 0" mass="0.00125" diaginertia="2.40885417e-8 1.5625e-8 2.40885417e-8"/>
                   <geom name="a2s1" fromto="0 0 0 0 0.0125 0"/>
-                  <geom name="skin55" type="sphere" size="0.005" pos="0 0.000625 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                  <geom name="skin56" type="sphere" size="0.005" pos="0 0.001875 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                  <geom name="skin57" type="sphere" size="0.005" pos="0 0.003125 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                  <geom name="skin58" type="sphere" size="0.005" pos="0 0.004375 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                  <geom name="skin59" type="sphere" size="0.005" pos="0 0.005625 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                  <geom name="skin60" type="sphere" size="0.005" pos="0 0.006875 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                  <geom name="skin61" type="sphere" size="0.005" pos="0 0.008125 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                  <geom name="skin62" type="sphere" size="0.005" pos="0 0.009375 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                  <geom name="skin63" type="sphere" size="0.005" pos="0 0.010625 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                  <geom name="skin64" type="sphere" size="0.005" pos="0 0.011875 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                  <geom name="skin55" type="sphere" size="0.005" pos="0 0.000625 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                  <geom name="skin56" type="sphere" size="0.005" pos="0 0.001875 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                  <geom name="skin57" type="sphere" size="0.005" pos="0 0.003125 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                  <geom name="skin58" type="sphere" size="0.005" pos="0 0.004375 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                  <geom name="skin59" type="sphere" size="0.005" pos="0 0.005625 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                  <geom name="skin60" type="sphere" size="0.005" pos="0 0.006875 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                  <geom name="skin61" type="sphere" size="0.005" pos="0 0.008125 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                  <geom name="skin62" type="sphere" size="0.005" pos="0 0.009375 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                  <geom name="skin63" type="sphere" size="0.005" pos="0 0.010625 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                  <geom name="skin64" type="sphere" size="0.005" pos="0 0.011875 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
                   <body name="a3s0" pos="0 0.0125 0">
                     <joint name="a3s0"/>
                     <inertial pos="0 0.00625 0" mass="0.00125" diaginertia="2.40885417e-8 1.5625e-8 2.40885417e-8"/>
                     <geom name="a3s0" fromto="0 0 0 0 0.0125 0"/>
-                    <geom name="skin65" type="sphere" size="0.005" pos="0 0.000625 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                    <geom name="skin66" type="sphere" size="0.005" pos="0 0.001875 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                    <geom name="skin67" type="sphere" size="0.005" pos="0 0.003125 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                    <geom name="skin68" type="sphere" size="0.005" pos="0 0.004375 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                    <geom name="skin69" type="sphere" size="0.005" pos="0 0.005625 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                    <geom name="skin70" type="sphere" size="0.005" pos="0 0.006875 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                    <geom name="skin71" type="sphere" size="0.005" pos="0 0.008125 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                    <geom name="skin72" type="sphere" size="0.005" pos="0 0.009375 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                    <geom name="skin73" type="sphere" size="0.005" pos="0 0.010625 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                    <geom name="skin74" type="sphere" size="0.005" pos="0 0.011875 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                    <geom name="skin65" type="sphere" size="0.005" pos="0 0.000625 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                    <geom name="skin66" type="sphere" size="0.005" pos="0 0.001875 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                    <geom name="skin67" type="sphere" size="0.005" pos="0 0.003125 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                    <geom name="skin68" type="sphere" size="0.005" pos="0 0.004375 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                    <geom name="skin69" type="sphere" size="0.005" pos="0 0.005625 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                    <geom name="skin70" type="sphere" size="0.005" pos="0 0.006875 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                    <geom name="skin71" type="sphere" size="0.005" pos="0 0.008125 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                    <geom name="skin72" type="sphere" size="0.005" pos="0 0.009375 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                    <geom name="skin73" type="sphere" size="0.005" pos="0 0.010625 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                    <geom name="skin74" type="sphere" size="0.005" pos="0 0.011875 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
                     <body name="a3s1" pos="0 0.0125 0">
                       <joint name="a3s1"/>
                       <inertial pos="0 0.003125 0" mass="0.000625" diaginertia="5.94075521e-9 7.8125e-9 5.94075521e-9"/>
                       <geom name="a3s1" fromto="0 0 0 0 0.00625 0"/>
-                      <geom name="skin75" type="sphere" size="0.005" pos="0 0.000625 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                      <geom name="skin76" type="sphere" size="0.005" pos="0 0.001875 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                      <geom name="skin77" type="sphere" size="0.005" pos="0 0.003125 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                      <geom name="skin78" type="sphere" size="0.005" pos="0 0.004375 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
-                      <geom name="skin79" type="sphere" size="0.005" pos="0 0.005625 0" contype="2" priority="1" friction="2 0.005 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                      <geom name="skin75" type="sphere" size="0.005" pos="0 0.000625 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                      <geom name="skin76" type="sphere" size="0.005" pos="0 0.001875 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                      <geom name="skin77" type="sphere" size="0.005" pos="0 0.003125 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                      <geom name="skin78" type="sphere" size="0.005" pos="0 0.004375 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
+                      <geom name="skin79" type="sphere" size="0.005" pos="0 0.005625 0" group="3" rgba="0.85 0.55 0.2 0.3"/>
                       <site name="tip" pos="0 0.00625 0" size="0.003" rgba="0.9 0.1 0.1 1"/>
                     </body>
                   </body>
@@ -152,6 +155,89 @@
       </body>
     </body>
   </worldbody>
+  <contact>
+    <pair geom1="block" geom2="floor" condim="3" friction="2 2 0.005 0.0001 0.0001"/>
+    <pair class="skin" geom1="skin0" geom2="block"/>
+    <pair class="skin" geom1="skin1" geom2="block"/>
+    <pair class="skin" geom1="skin2" geom2="block"/>
+    <pair class="skin" geom1="skin3" geom2="block"/>
+    <pair class="skin" geom1="skin4" geom2="block"/>
+    <pair class="skin" geom1="skin5" geom2="block"/>
+    <pair class="skin" geom1="skin6" geom2="block"/>
+    <pair class="skin" geom1="skin7" geom2="block"/>
+    <pair class="skin" geom1="skin8" geom2="block"/>
+    <pair class="skin" geom1="skin9" geom2="block"/>
+    <pair class="skin" geom1="skin10" geom2="block"/>
+    <pair class="skin" geom1="skin11" geom2="block"/>
+    <pair class="skin" geom1="skin12" geom2="block"/>
+    <pair class="skin" geom1="skin13" geom2="block"/>
+    <pair class="skin" geom1="skin14" geom2="block"/>
+    <pair class="skin" geom1="skin15" geom2="block"/>
+    <pair class="skin" geom1="skin16" geom2="block"/>
+    <pair class="skin" geom1="skin17" geom2="block"/>
+    <pair class="skin" geom1="skin18" geom2="block"/>
+    <pair class="skin" geom1="skin19" geom2="block"/>
+    <pair class="skin" geom1="skin20" geom2="block"/>
+    <pair class="skin" geom1="skin21" geom2="block"/>
+    <pair class="skin" geom1="skin22" geom2="block"/>
+    <pair class="skin" geom1="skin23" geom2="block"/>
+    <pair class="skin" geom1="skin24" geom2="block"/>
+    <pair class="skin" geom1="skin25" geom2="block"/>
+    <pair class="skin" geom1="skin26" geom2="block"/>
+    <pair class="skin" geom1="skin27" geom2="block"/>
+    <pair class="skin" geom1="skin28" geom2="block"/>
+    <pair class="skin" geom1="skin29" geom2="block"/>
+    <pair class="skin" geom1="skin30" geom2="block"/>
+    <pair class="skin" geom1="skin31" geom2="block"/>
+    <pair class="skin" geom1="skin32" geom2="block"/>
+    <pair class="skin" geom1="skin33" geom2="block"/>
+    <pair class="skin" geom1="skin34" geom2="block"/>
+    <pair class="skin" geom1="skin35" geom2="block"/>
+    <pair class="skin" geom1="skin36" geom2="block"/>
+    <pair class="skin" geom1="skin37" geom2="block"/>
+    <pair class="skin" geom1="skin38" geom2="block"/>
+    <pair class="skin" geom1="skin39" geom2="block"/>
+    <pair class="skin" geom1="skin40" geom2="block"/>
+    <pair class="skin" geom1="skin41" geom2="block"/>
+    <pair class="skin" geom1="skin42" geom2="block"/>
+    <pair class="skin" geom1="skin43" geom2="block"/>
+    <pair class="skin" geom1="skin44" geom2="block"/>
+    <pair class="skin" geom1="skin45" geom2="block"/>
+    <pair class="skin" geom1="skin46" geom2="block"/>
+    <pair class="skin" geom1="skin47" geom2="block"/>
+    <pair class="skin" geom1="skin48" geom2="block"/>
+    <pair class="skin" geom1="skin49" geom2="block"/>
+    <pair class="skin" geom1="skin50" geom2="block"/>
+    <pair class="skin" geom1="skin51" geom2="block"/>
+    <pair class="skin" geom1="skin52" geom2="block"/>
+    <pair class="skin" geom1="skin53" geom2="block"/>
+    <pair class="skin" geom1="skin54" geom2="block"/>
+    <pair class="skin" geom1="skin55" geom2="block"/>
+    <pair class="skin" geom1="skin56" geom2="block"/>
+    <pair class="skin" geom1="skin57" geom2="block"/>
+    <pair class="skin" geom1="skin58" geom2="block"/>
+    <pair class="skin" geom1="skin59" geom2="block"/>
+    <pair class="skin" geom1="skin60" geom2="block"/>
+    <pair class="skin" geom1="skin61" geom2="block"/>
+    <pair class="skin" geom1="skin62" geom2="block"/>
+    <pair class="skin" geom1="skin63" geom2="block"/>
+    <pair class="skin" geom1="skin64" geom2="block"/>
+    <pair class="skin" geom1="skin65" geom2="block"/>
+    <pair class="skin" geom1="skin66" geom2="block"/>
+    <pair class="skin" geom1="skin67" geom2="block"/>
+    <pair class="skin" geom1="skin68" geom2="block"/>
+    <pair class="skin" geom1="skin69" geom2="block"/>
+    <pair class="skin" geom1="skin70" geom2="block"/>
+    <pair class="skin" geom1="skin71" geom2="block"/>
+    <pair class="skin" geom1="skin72" geom2="block"/>
+    <pair class="skin" geom1="skin73" geom2="block"/>
+    <pair class="skin" geom1="skin74" geom2="block"/>
+    <pair class="skin" geom1="skin75" geom2="block"/>
+    <pair class="skin" geom1="skin76" geom2="block"/>
+    <pair class="skin" geom1="skin77" geom2="block"/>
+    <pair class="skin" geom1="skin78" geom2="block"/>
+    <pair class="skin" geom1="skin79" geom2="block"/>
+  </contact>
   <tendon>
     <fixed name="act0">
       <joint joint="a0s0" coef="1"/>

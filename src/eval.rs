@@ -114,41 +114,76 @@ pub fn evaluate_model(
     episodes: usize,
     seed: u64,
     threads: usize,
-    mut act: impl FnMut(&[f32]) -> Result<Vec<f32>>,
+    act: impl FnMut(&[f32]) -> Result<Vec<f32>>,
 ) -> Result<EvalReport> {
+    Ok(evaluate_episodes(model, config, episodes, seed, threads, act)?.0)
+}
+
+/// One evaluated episode: how it started and how it ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeRecord {
+    /// The episode's first observation (the task's layout: its target,
+    /// block and arm at the start).
+    pub start_obs: Vec<f32>,
+    /// Whether its last step met the success rule.
+    pub success: bool,
+    /// Task distance at its last step, cm.
+    pub final_distance_cm: f64,
+    /// SoMoGym return.
+    pub episode_return: f64,
+}
+
+/// [`evaluate_model`] with every episode's record, in the order of the
+/// episodes (env k's j-th episode is episode k + j n).
+pub fn evaluate_episodes(
+    model: Arc<EnvModel>,
+    config: &Config,
+    episodes: usize,
+    seed: u64,
+    threads: usize,
+    mut act: impl FnMut(&[f32]) -> Result<Vec<f32>>,
+) -> Result<(EvalReport, Vec<EpisodeRecord>)> {
     if episodes == 0 {
         return Err(Error::Usage("--episodes must be at least 1".into()));
     }
     let segments = model.segments;
+    let od = model.obs_dim();
     let n = episodes.min(16);
     let mut vec = VecEnv::new(model, n, threads, seed ^ 0xE7A1)?;
     vec.reset()?;
     let quota: Vec<usize> = (0..n).map(|i| (episodes - i).div_ceil(n)).collect();
     let mut done = vec![0usize; n];
-    let (mut ret, mut succ, mut dist) = (0.0, 0usize, 0.0);
+    let mut starts: Vec<Vec<f32>> = vec.obs().chunks(od).map(<[f32]>::to_vec).collect();
+    let mut records: Vec<Option<EpisodeRecord>> = vec![None; episodes];
     while done.iter().zip(&quota).any(|(d, q)| d < q) {
         let actions = act(vec.obs())?;
-        let infos = vec.step(&actions)?;
+        let infos = vec.step(&actions)?.to_vec();
         for (i, info) in infos.iter().enumerate() {
             if let Some(e) = &info.episode {
                 if done[i] < quota[i] {
+                    records[i + done[i] * n] = Some(EpisodeRecord {
+                        start_obs: std::mem::take(&mut starts[i]),
+                        success: e.success,
+                        final_distance_cm: e.final_distance_cm,
+                        episode_return: e.episode_return,
+                    });
                     done[i] += 1;
-                    ret += e.episode_return;
-                    succ += usize::from(e.success);
-                    dist += e.final_distance_cm;
                 }
+                starts[i] = vec.obs()[i * od..(i + 1) * od].to_vec();
             }
         }
     }
+    let records: Vec<EpisodeRecord> = records.into_iter().flatten().collect();
     let e = episodes as f64;
-    Ok(EvalReport {
+    let report = EvalReport {
         task: config.task.name().into(),
         segments,
         episodes,
-        success_rate: succ as f64 / e,
-        mean_return: ret / e,
-        mean_final_distance_cm: dist / e,
+        success_rate: records.iter().filter(|r| r.success).count() as f64 / e,
+        mean_return: records.iter().map(|r| r.episode_return).sum::<f64>() / e,
+        mean_final_distance_cm: records.iter().map(|r| r.final_distance_cm).sum::<f64>() / e,
         seed,
         deterministic: true,
-    })
+    };
+    Ok((report, records))
 }

@@ -7,8 +7,8 @@
 //! ```text
 //! commands            one module per CLI command (<command>_cmd.rs): its clap Args
 //!                     and the function that takes it; orchestration and printing only
-//! compare, reachable  analysis of finished runs (levels, intervals, tables, figures);
-//!                     the constant-action search of reaching targets
+//! compare, reachable, analysis of finished runs (levels, intervals, tables, figures);
+//! diagnose            the constant-action search of reaching targets; why a run stalls
 //! sweep               sweeps as folders with a plan, run locally or under SLURM
 //! train, eval         the training loop (one rollout step for every collection mode);
 //!                     evaluating a policy
@@ -35,6 +35,7 @@ pub mod commands;
 pub mod compare;
 pub mod config;
 pub mod curriculum;
+pub mod diagnose;
 pub mod env;
 pub mod error;
 pub mod eval;

@@ -4,8 +4,9 @@
 
 use clap::{Parser, Subcommand};
 use complexity_curriculum::commands::{
-    bench_env_cmd, bench_train_cmd, bench_update_cmd, compare_cmd, eval_cmd, export_cmd,
-    fidelity_cmd, layout_cmd, mjcf_cmd, plot_cmd, reachable_cmd, render_cmd, sweep_cmd, train_cmd,
+    bench_env_cmd, bench_train_cmd, bench_update_cmd, compare_cmd, diagnose_cmd, eval_cmd,
+    export_cmd, fidelity_cmd, layout_cmd, mjcf_cmd, plot_cmd, reachable_cmd, render_cmd, sweep_cmd,
+    train_cmd,
 };
 use std::io::Write;
 
@@ -63,6 +64,9 @@ enum Command {
     BenchTrain(bench_train_cmd::BenchTrainArgs),
     /// Error of a physics step against the same scene at 0.1 ms (JSON line).
     Fidelity(fidelity_cmd::FidelityArgs),
+    /// Why a run stalls: its learning signals over training and where its
+    /// policy fails (figures and a table), for one run or several side by side.
+    Diagnose(diagnose_cmd::DiagnoseArgs),
 }
 
 /// Prints one line to stdout, ending the program quietly when the reader
@@ -99,6 +103,7 @@ fn run(command: &Command) -> complexity_curriculum::Result<()> {
         Command::BenchUpdate(a) => bench_update_cmd::run(a, out),
         Command::BenchTrain(a) => bench_train_cmd::run(a, out),
         Command::Fidelity(a) => fidelity_cmd::run(a, out),
+        Command::Diagnose(a) => diagnose_cmd::run(a, out),
     }
 }
 

@@ -115,3 +115,78 @@ fn every_scene_has_the_skin_and_keeps_its_names() {
         m.site("tip").unwrap();
     }
 }
+
+/// The scene of `config` at `n` as MuJoCo's dynamic collision would write
+/// it (what the scenes were before the explicit pairs): the skin spheres
+/// with the contact parameters and bit masks, no `<contact>` section.
+fn dynamic_collision_xml(config: &Config, n: usize) -> String {
+    let xml = complexity_curriculum::scene::scene_xml(config, n).unwrap();
+    let start = xml.rfind("<contact>").expect("a skin scene lists its pairs");
+    let end = xml.rfind("</contact>").unwrap() + "</contact>".len();
+    let mut xml = format!("{}{}", &xml[..start], &xml[end..]);
+    xml = xml.replace(" collision=\"predefined\"", "");
+    xml.replace(
+        "group=\"3\"",
+        "contype=\"2\" priority=\"1\" friction=\"2 0.005 0.0001\" solref=\"0.02 1\" \
+         solimp=\"0.9 0.95 0.001 0.5 2\" group=\"3\"",
+    )
+}
+
+#[test]
+fn the_explicit_pairs_collide_as_the_dynamic_collision_did() {
+    // The pairs skip MuJoCo 2.2's broadphase (which tried ~1000 geom pairs
+    // a step); they must find the same contacts with the same parameters.
+    let mut config = pushing(80);
+    config.physics.resting_solver = None;
+    let pairs = EnvModel::build(&config, 10).unwrap();
+    let dynamic = EnvModel::from_xml(&config, 10, dynamic_collision_xml(&config, 10)).unwrap();
+    let (a, b) = (
+        trace_episode(&pairs, 0, 0, Actor::Replay(&straight_push())).unwrap(),
+        trace_episode(&dynamic, 0, 0, Actor::Replay(&straight_push())).unwrap(),
+    );
+    assert!(a.onset_step().is_some(), "the push touches the block");
+    for (k, (p, q)) in a.steps.iter().zip(&b.steps).enumerate() {
+        assert_eq!(p.contacts, q.contacts, "step {k}");
+        let d = (p.block_m[0] - q.block_m[0]).hypot(p.block_m[1] - q.block_m[1]);
+        // Bit for bit in this episode; round-off apart in some others.
+        assert!(d < 1e-9, "step {k}: block {:?} vs {:?}", p.block_m, q.block_m);
+    }
+}
+
+#[test]
+fn the_resting_solver_leaves_the_push_where_newton_puts_it() {
+    // PGS solves the steps where only the block rests on the floor; Newton
+    // the rest. Both converge, so the push is the same to well below the
+    // step judge's 1 mm.
+    let mut newton = pushing(80);
+    newton.physics.resting_solver = None;
+    let mut mixed = pushing(80);
+    mixed.physics.resting_solver = Some(complexity_curriculum::mujoco::Solver::Pgs);
+    let (a, b) = (trace(&newton, 10), trace(&mixed, 10));
+    assert_eq!(a.onset_step(), b.onset_step());
+    for (k, (p, q)) in a.steps.iter().zip(&b.steps).enumerate() {
+        let d = (p.block_m[0] - q.block_m[0]).hypot(p.block_m[1] - q.block_m[1]);
+        assert!(d < 1e-5, "step {k}: block {:?} vs {:?}", p.block_m, q.block_m);
+    }
+}
+
+#[test]
+fn the_floor_row_perturbs_the_top_n_itself_and_stays_near_it() {
+    // The floor replays the top N's own actions with 1e-3 noise: this push
+    // then parts far less than N=2's replay of the same actions does.
+    let config = pushing(80);
+    let mut constant =
+        |_: &[f32]| Ok::<_, complexity_curriculum::Error>(vec![1.0f32, 0.6, 0.2, -0.4]);
+    let r = contact_report(&config, 10, &[2], 2, 3, &mut constant, || {}).unwrap();
+    assert_eq!(r.floor.segments, 10);
+    assert_eq!(r.floor.closed_loop, r.top, "its closed loop is the top N's own");
+    // Measured 0.24 mm against 13.5 mm.
+    assert!(r.floor.block_rms_mm < 1.0, "floor {} mm", r.floor.block_rms_mm);
+    assert!(
+        10.0 * r.floor.block_rms_mm < r.rows[0].block_rms_mm,
+        "floor {} mm against N=2's {} mm",
+        r.floor.block_rms_mm,
+        r.rows[0].block_rms_mm
+    );
+    assert!(r.markdown().contains("(floor)"));
+}

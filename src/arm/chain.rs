@@ -10,7 +10,7 @@ use crate::xml::{num, nums, XmlWriter};
 /// segment's stiffness and `hinge_damping_n_m_s_per_rad`, every geom a
 /// capsule of the arm's radius colliding as `(contype, sliding friction)`
 /// (None: with nothing; the scene passes None when a contact skin collides
-/// instead).
+/// instead); then `classes` writes the scene's own default classes inside.
 pub fn write_defaults(
     w: &mut XmlWriter,
     frame: &PlaneFrame,
@@ -18,6 +18,7 @@ pub fn write_defaults(
     disc: &Discretization,
     hinge_damping_n_m_s_per_rad: f64,
     contact: Option<(u32, f64)>,
+    classes: impl FnOnce(&mut XmlWriter),
 ) {
     w.open("default", &[]);
     w.leaf(
@@ -41,6 +42,7 @@ pub fn write_defaults(
     }
     geom.push(("rgba", "0.85 0.55 0.2 1".into()));
     w.leaf("geom", &geom);
+    classes(w);
     w.close();
 }
 
@@ -75,8 +77,8 @@ pub fn write_chain(
     let r = arm.radius_m;
     let arc = skin.map_or(Vec::new(), |s| s.arc_m(arm.length_m));
     let spheres = |w: &mut XmlWriter, body: usize, start_m: f64| {
-        if let Some(skin) = skin {
-            write_skin_of_body(w, skin, (&arc, r), disc, (body, start_m, frame.along));
+        if skin.is_some() {
+            write_skin_of_body(w, (&arc, r), disc, (body, start_m, frame.along));
         }
     };
     w.open(

@@ -10,5 +10,5 @@ mod spec;
 
 pub use backbone::{uniform_fractions, Backbone};
 pub use plane::PlaneFrame;
-pub use skin::{body_at_arc, ContactSkin};
+pub use skin::{body_at_arc, pair_friction, ContactSkin};
 pub use spec::{ArmError, ArmSpec, Discretization, MAX_SEGMENTS};

@@ -24,14 +24,30 @@ pub struct ContactSkin {
     /// Impedance at zero and at 1 mm of penetration (MuJoCo `solimp` dmin,
     /// dmax).
     pub impedance: [f64; 2],
-    /// Sliding friction of their contacts (a sphere has priority, so its
-    /// parameters are the contact's).
+    /// Sliding friction of their contacts.
     pub friction: f64,
-    /// Their collision type bits (what they touch is the scene's choice).
-    pub contype: u32,
 }
 
 impl ContactSkin {
+    /// The attributes of a contact of a skin sphere (an MJCF `<pair>`'s:
+    /// the scene lists the skin's contacts as explicit pairs, so these, not
+    /// the geoms', are the contact's parameters).
+    pub fn pair_attributes(&self) -> Vec<(&'static str, String)> {
+        vec![
+            ("condim", "3".into()),
+            ("friction", pair_friction(self.friction)),
+            ("solref", format!("{} 1", num(self.timeconst_s))),
+            (
+                "solimp",
+                format!(
+                    "{} {} 0.001 0.5 2",
+                    num(self.impedance[0]),
+                    num(self.impedance[1])
+                ),
+            ),
+        ]
+    }
+
     /// Arc positions of the spheres from the base, m: the midpoints of
     /// `spheres` equal pieces of an arm of `length_m`.
     pub fn arc_m(&self, length_m: f64) -> Vec<f64> {
@@ -57,12 +73,19 @@ pub fn body_at_arc(s_m: f64, disc: &Discretization) -> usize {
     (k.max(0.0) as usize).min(disc.joints)
 }
 
+/// An MJCF `<pair>`'s five friction coefficients for sliding friction
+/// `sliding` (both tangent directions) and the geoms' default torsional and
+/// rolling friction, as MuJoCo mixes a geom pair's.
+pub fn pair_friction(sliding: f64) -> String {
+    format!("{0} {0} 0.005 0.0001 0.0001", num(sliding))
+}
+
 /// Writes the spheres of `arc_m` that body `body` carries (see
 /// [`body_at_arc`]); the body starts at arc length `start_m` and points
-/// along `along` (a unit world axis).
+/// along `along` (a unit world axis). Geometry only: what they touch, and
+/// how, are the scene's contact pairs.
 pub(super) fn write_skin_of_body(
     w: &mut XmlWriter,
-    skin: &ContactSkin,
     (arc_m, radius_m): (&[f64], f64),
     disc: &Discretization,
     (body, start_m, along): (usize, f64, [f64; 3]),
@@ -79,18 +102,6 @@ pub(super) fn write_skin_of_body(
                 ("type", "sphere".into()),
                 ("size", num(radius_m)),
                 ("pos", nums(&offset)),
-                ("contype", skin.contype.to_string()),
-                ("priority", "1".into()),
-                ("friction", format!("{} 0.005 0.0001", num(skin.friction))),
-                ("solref", format!("{} 1", num(skin.timeconst_s))),
-                (
-                    "solimp",
-                    format!(
-                        "{} {} 0.001 0.5 2",
-                        num(skin.impedance[0]),
-                        num(skin.impedance[1])
-                    ),
-                ),
                 ("group", "3".into()),
                 ("rgba", "0.85 0.55 0.2 0.3".into()),
             ],
@@ -113,7 +124,6 @@ mod tests {
                 timeconst_s: 0.02,
                 impedance: [0.9, 0.95],
                 friction: 2.0,
-                contype: 2,
             };
             let l = disc.segment_length_m;
             for s in skin.arc_m(arm.length_m) {

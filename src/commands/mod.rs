@@ -11,6 +11,7 @@ pub mod bench_env_cmd;
 pub mod bench_train_cmd;
 pub mod bench_update_cmd;
 pub mod compare_cmd;
+pub mod diagnose_cmd;
 pub mod eval_cmd;
 pub mod export_cmd;
 pub mod fidelity_cmd;

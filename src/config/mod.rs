@@ -137,6 +137,10 @@ fn migrate_rollout(over: &mut serde_yaml::Value, origin: &str) -> Result<(), Con
 /// the value those runs were trained with (see [`Config::load_run`]).
 const LEGACY_SECTIONS: [(&str, &str); 1] = [("contact", "{skin_spheres: 0, timeconst_s: 0.02}")];
 
+/// Fields added to an existing section since, with the value a run folder
+/// that lacks them trained with (section, field, value).
+const LEGACY_FIELDS: [(&str, &str, &str); 1] = [("physics", "resting_solver", "null")];
+
 /// Fills the sections a run folder's `config.yaml` predates with the values
 /// that run was trained with.
 fn fill_legacy_sections(over: &mut serde_yaml::Value) -> Result<(), ConfigError> {
@@ -145,6 +149,15 @@ fn fill_legacy_sections(over: &mut serde_yaml::Value) -> Result<(), ConfigError>
             let key = serde_yaml::Value::from(section.to_string());
             if !m.contains_key(&key) {
                 m.insert(key, parse_value(legacy, "a legacy section")?);
+            }
+        }
+        for (section, field, legacy) in LEGACY_FIELDS {
+            let key = serde_yaml::Value::from(section.to_string());
+            if let Some(serde_yaml::Value::Mapping(fields)) = m.get_mut(&key) {
+                let name = serde_yaml::Value::from(field.to_string());
+                if !fields.contains_key(&name) {
+                    fields.insert(name, parse_value(legacy, "a legacy field")?);
+                }
             }
         }
     }
@@ -290,6 +303,33 @@ impl Config {
         fill_legacy_sections(&mut over)?;
         let task = task_of(&over, &origin)?;
         Config::parse_value_over_defaults(task, over, &origin)
+    }
+
+    /// `base` with the file `path` merged over it (the fields it gives
+    /// replace `base`'s), validated: a run's config with an experiment's
+    /// changes.
+    pub fn load_over(base: &Config, path: &Path) -> Result<Config, ConfigError> {
+        let (mut over, origin) = read_value(path)?;
+        if over.get("task").is_some() && task_of(&over, &origin)? != base.task {
+            return Err(ConfigError::TaskMismatch {
+                found: task_of(&over, &origin)?,
+                wanted: base.task,
+            });
+        }
+        migrate_rollout(&mut over, &origin)?;
+        let mut value = serde_yaml::to_value(base).map_err(|e| ConfigError::Parse {
+            origin: "the run's config".into(),
+            message: e.to_string(),
+        })?;
+        if !over.is_null() {
+            merge(&mut value, over);
+        }
+        let config: Config = serde_yaml::from_value(value).map_err(|e| ConfigError::Parse {
+            origin,
+            message: e.to_string(),
+        })?;
+        config.validate()?;
+        Ok(config)
     }
 
     /// The resolved config as YAML (what a run folder records).

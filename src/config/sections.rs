@@ -59,6 +59,13 @@ pub struct PhysicsConfig {
     /// at (1-c) q_k + c q_k+1 (see `scene::PhysicsOptions::spring_midpoint`). The
     /// `auto` physics table is measured with the default 0.3.
     pub spring_midpoint: f64,
+    /// The constraint solver for the steps whose only contacts are resting
+    /// ones on the floor (the arm touches nothing: the block's four corner
+    /// contacts alone): `pgs` solves those in a few sweeps where Newton
+    /// factorizes the whole nv x nv Hessian (16x cheaper at pushing N=20);
+    /// null = `solver` always. Both solve to `solver_tolerance`. A run
+    /// folder from before this field trained with `solver` always.
+    pub resting_solver: Option<Solver>,
 }
 
 /// How the arm collides with what a scene gives it to touch (pushing's

@@ -5,7 +5,7 @@
 use super::{ChunkWorker, EnvChunk, EnvModel, VecEnv};
 use crate::config::Config;
 use crate::error::Result;
-use crate::mujoco::Data;
+use crate::mujoco::{Data, TIMER_NAMES};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -41,6 +41,88 @@ pub struct EnvBenchReport {
     pub overhead_pct: f64,
     /// Rounds measured (env and raw alternate, to share the machine's drift).
     pub rounds: usize,
+    /// Where the actions came from: `random` (uniform, the arm rarely
+    /// touches anything) or `recorded` (a policy's, replayed).
+    pub actions: String,
+    /// Where one physics step's time goes (`--profile`), from an extra,
+    /// untimed pass of the bare physics with MuJoCo's timers on.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub profile: Option<PhysicsProfile>,
+}
+
+/// How `bench_env` measures.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnvBenchOptions {
+    /// Segments per actuator.
+    pub segments: usize,
+    /// Env steps per round (over all envs; recorded actions: their length).
+    pub steps: usize,
+    /// Worker threads.
+    pub threads: usize,
+    /// Environments.
+    pub envs: usize,
+    /// Rounds (env and raw alternate).
+    pub rounds: usize,
+    /// Also profile the physics with MuJoCo's timers.
+    pub profile: bool,
+}
+
+/// A policy's actions on a VecEnv, one batch (all envs) per step, and the
+/// env seed they were played from: replayed on a fresh VecEnv of that seed
+/// they give the same episodes again (the physics is deterministic), so a
+/// benchmark sees the contact a trained policy makes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordedActions {
+    /// VecEnv seed of the recording.
+    pub seed: u64,
+    /// Environments (each batch holds `envs * act_dim` actions).
+    pub envs: usize,
+    /// One batch per env step.
+    pub batches: Vec<Vec<f32>>,
+}
+
+/// Plays `act` on `envs` envs of `model` (VecEnv seed `seed`) for `steps`
+/// steps of each env and keeps its actions.
+pub fn record_actions(
+    model: &Arc<EnvModel>,
+    envs: usize,
+    seed: u64,
+    steps: usize,
+    mut act: impl FnMut(&[f32]) -> Result<Vec<f32>>,
+) -> Result<RecordedActions> {
+    let mut vec = VecEnv::new(model.clone(), envs, 1, seed)?;
+    vec.reset()?;
+    let mut batches = Vec::with_capacity(steps);
+    for _ in 0..steps {
+        let a = act(vec.obs())?;
+        vec.step(&a)?;
+        batches.push(a);
+    }
+    Ok(RecordedActions {
+        seed,
+        envs,
+        batches,
+    })
+}
+
+/// Mean figures of one physics step of the bare physics, from MuJoCo's
+/// own timers (`TIMER_NAMES`) and its contact and solver counters.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct PhysicsProfile {
+    /// Physics steps profiled.
+    pub physics_steps: usize,
+    /// Microseconds per physics step in each timed section, MuJoCo's order
+    /// (`step` is the whole step; `integrate` its time outside `forward`).
+    pub sections_us: Vec<(String, f64)>,
+    /// Active contacts per physics step.
+    pub contacts: f64,
+    /// Constraint rows per physics step.
+    pub constraint_rows: f64,
+    /// Solver iterations per physics step.
+    pub solver_iterations: f64,
+    /// Share of physics steps with at least one arm contact row beyond
+    /// the resting ones (any contact, for scenes where nothing rests).
+    pub steps_with_contact: f64,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -57,6 +139,19 @@ pub struct RawPhysics {
     data: Data,
     applied_n_m: Vec<f64>,
     step_in_episode: usize,
+    counters: Option<StepCounters>,
+}
+
+/// Contact and solver counts summed over physics steps (a profile's).
+#[derive(Debug, Clone, Default)]
+struct StepCounters {
+    steps: usize,
+    contacts: usize,
+    rows: usize,
+    iterations: usize,
+    with_more_contacts: usize,
+    /// Contacts of the rest state (a block resting on the floor).
+    resting: usize,
 }
 
 impl RawPhysics {
@@ -69,7 +164,18 @@ impl RawPhysics {
             model: model.clone(),
             data,
             step_in_episode: 0,
+            counters: None,
         })
+    }
+
+    /// Counts contacts, constraint rows and solver iterations at every
+    /// physics step from now on (for a profile); `resting`: the contacts of
+    /// the rest state, which a step must exceed to count as touching.
+    fn count_steps(&mut self, resting: usize) {
+        self.counters = Some(StepCounters {
+            resting,
+            ..StepCounters::default()
+        });
     }
 
     /// One action's physics steps (`action` in [-1, 1] per actuator).
@@ -85,6 +191,14 @@ impl RawPhysics {
                 self.data.ctrl_mut()[ctrl] = 0.5 * (before + *applied);
             }
             self.data.step()?;
+            if let Some(c) = &mut self.counters {
+                let ncon = self.data.ncon();
+                c.steps += 1;
+                c.contacts += ncon;
+                c.rows += self.data.nefc();
+                c.iterations += self.data.solver_iterations();
+                c.with_more_contacts += usize::from(ncon > c.resting);
+            }
         }
         self.step_in_episode += 1;
         if self.step_in_episode >= m.config.env.episode_steps {
@@ -171,31 +285,95 @@ fn env_rate(vec: &mut VecEnv, actions: &[Vec<f32>], steps: usize) -> Result<f64>
     Ok((iters * n) as f64 / start.elapsed().as_secs_f64())
 }
 
-/// Measures `steps` env steps (random actions) per round, `rounds` rounds.
+/// The bare physics of one thread over `actions` (env 0's column), with
+/// MuJoCo's timers on: where a physics step's time goes.
+fn profile_physics(model: &Arc<EnvModel>, actions: &[Vec<f32>]) -> Result<PhysicsProfile> {
+    let adim = model.ctrl_index.len();
+    let mut raw = RawPhysics::new(model)?;
+    raw.data.forward()?;
+    let resting = raw.data.ncon();
+    raw.count_steps(resting);
+    crate::mujoco::set_timers(true);
+    raw.data.clear_timers();
+    let mut timers = [crate::mujoco::TimerStat::default(); TIMER_NAMES.len()];
+    let mut run = || -> Result<()> {
+        for a in actions {
+            raw.step_action(&a[..adim])?;
+            // An episode's restart writes the state back; the timers stay,
+            // but read them per action step all the same (nothing resets
+            // them behind our back then).
+            for (sum, t) in timers.iter_mut().zip(raw.data.timers()) {
+                sum.duration_us += t.duration_us;
+                sum.calls += t.calls;
+            }
+            raw.data.clear_timers();
+        }
+        Ok(())
+    };
+    let result = run();
+    crate::mujoco::set_timers(false);
+    result?;
+    let c = raw.counters.take().unwrap_or_default();
+    let steps = c.steps.max(1) as f64;
+    let mut sections_us: Vec<(String, f64)> = TIMER_NAMES
+        .iter()
+        .zip(&timers)
+        .filter(|(_, t)| t.calls > 0)
+        .map(|(name, t)| (name.to_string(), t.duration_us / steps))
+        .collect();
+    let of = |name: &str| timers[TIMER_NAMES.iter().position(|n| *n == name).unwrap_or(0)];
+    if of("step").calls > 0 {
+        let integrate = (of("step").duration_us - of("forward").duration_us) / steps;
+        sections_us.push(("integrate".into(), integrate));
+    }
+    Ok(PhysicsProfile {
+        physics_steps: c.steps,
+        sections_us,
+        contacts: c.contacts as f64 / steps,
+        constraint_rows: c.rows as f64 / steps,
+        solver_iterations: c.iterations as f64 / steps,
+        steps_with_contact: c.with_more_contacts as f64 / steps,
+    })
+}
+
+/// Measures env steps per second against the bare physics, `opts.rounds`
+/// rounds: on uniform random actions (`recorded` = None, `opts.steps` env
+/// steps a round, the envs running on from round to round), or replaying a
+/// policy's recorded actions (every round the same episodes from a fresh
+/// VecEnv of the recording's seed).
 pub fn bench_env(
     config: &Config,
-    segments: usize,
-    steps: usize,
-    threads: usize,
-    envs: usize,
-    rounds: usize,
+    opts: &EnvBenchOptions,
+    recorded: Option<&RecordedActions>,
 ) -> Result<EnvBenchReport> {
-    let model = EnvModel::build(config, segments)?;
-    let mut vec = VecEnv::new(model.clone(), envs, threads, 0)?;
+    let model = EnvModel::build(config, opts.segments)?;
+    let envs = recorded.map_or(opts.envs, |r| r.envs);
+    let seed = recorded.map_or(0, |r| r.seed);
+    let mut vec = VecEnv::new(model.clone(), envs, opts.threads, seed)?;
     vec.reset()?;
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let actions: Vec<Vec<f32>> = (0..64)
-        .map(|_| {
-            (0..envs * vec.act_dim())
-                .map(|_| rng.gen_range(-1.0..=1.0))
+    let actions: Vec<Vec<f32>> = match recorded {
+        Some(r) => r.batches.clone(),
+        None => {
+            let mut rng = ChaCha8Rng::seed_from_u64(1);
+            (0..64)
+                .map(|_| {
+                    (0..envs * vec.act_dim())
+                        .map(|_| rng.gen_range(-1.0..=1.0))
+                        .collect()
+                })
                 .collect()
-        })
-        .collect();
+        }
+    };
+    let steps = recorded.map_or(opts.steps, |r| r.batches.len() * r.envs);
     let threads = vec.threads();
     // Warm up caches and the pool.
     env_rate(&mut vec, &actions, envs * 10)?;
     let (mut env_rates, mut raw_rates) = (Vec::new(), Vec::new());
-    for _ in 0..rounds.max(1) {
+    for _ in 0..opts.rounds.max(1) {
+        if recorded.is_some() {
+            vec = VecEnv::new(model.clone(), envs, opts.threads, seed)?;
+            vec.reset()?;
+        }
         env_rates.push(env_rate(&mut vec, &actions, steps)?);
         raw_rates.push(raw_rate(
             &model,
@@ -206,9 +384,18 @@ pub fn bench_env(
     }
     let env_steps_per_s = median(env_rates);
     let raw_mj_steps_per_s = median(raw_rates);
+    let profile = if opts.profile {
+        let per_env = steps.div_ceil(envs).max(1);
+        let column: Vec<Vec<f32>> = (0..per_env)
+            .map(|i| actions[i % actions.len()].clone())
+            .collect();
+        Some(profile_physics(&model, &column)?)
+    } else {
+        None
+    };
     Ok(EnvBenchReport {
         task: config.task.name().into(),
-        segments,
+        segments: opts.segments,
         obs_dim: vec.obs_dim(),
         physics_dt_s: model.model.timestep_s(),
         integrator: model.model.integrator().mjcf_name().into(),
@@ -219,6 +406,13 @@ pub fn bench_env(
             * (raw_mj_steps_per_s / (model.substeps as f64 * env_steps_per_s) - 1.0),
         env_steps_per_s,
         raw_mj_steps_per_s,
-        rounds: rounds.max(1),
+        rounds: opts.rounds.max(1),
+        actions: if recorded.is_some() {
+            "recorded"
+        } else {
+            "random"
+        }
+        .into(),
+        profile,
     })
 }

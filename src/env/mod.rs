@@ -5,7 +5,10 @@ mod model;
 mod single;
 mod vec_env;
 
-pub use bench::{bench_env, EnvBenchReport, RawPhysics};
+pub use bench::{
+    bench_env, record_actions, EnvBenchOptions, EnvBenchReport, PhysicsProfile, RawPhysics,
+    RecordedActions,
+};
 pub use model::{EnvModel, SavedState};
 pub use single::{Env, EnvTiming, EpisodeStats, StepInfo};
 pub use vec_env::{ChunkWorker, EnvChunk, VecEnv};

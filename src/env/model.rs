@@ -4,7 +4,7 @@
 use crate::arm::{uniform_fractions, Backbone, Discretization};
 use crate::config::Config;
 use crate::error::{Error, Result};
-use crate::mujoco::{Data, MjError, Model, SiteId};
+use crate::mujoco::{Data, Integrator, MjError, Model, SiteId, StepOptions};
 use crate::scene::scene_xml;
 use crate::task::{Task, TaskKind, BACKBONE_POINTS};
 use std::sync::Arc;
@@ -109,7 +109,18 @@ impl EnvModel {
     /// experiment varies before it becomes a config field). The names the
     /// task and the arm use must be there.
     pub fn from_xml(config: &Config, segments: usize, xml: String) -> Result<Arc<EnvModel>> {
-        let model = Arc::new(Model::from_xml(&xml)?);
+        let mut model = Model::from_xml(&xml)?;
+        if model.integrator() == Integrator::Euler {
+            let p = &config.physics;
+            // The floor only the block rests on: while every contact is on
+            // it, the arm touches nothing.
+            let resting = match (p.resting_solver, model.geom("floor")) {
+                (Some(solver), Ok(floor)) => Some((floor, solver)),
+                _ => None,
+            };
+            model.set_step_options(StepOptions { resting })?;
+        }
+        let model = Arc::new(model);
         let disc = config.arm.discretize(segments)?;
         let task = config.task.bind(&model, config.env.block_start_noise_m)?;
 

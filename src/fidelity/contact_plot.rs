@@ -41,7 +41,7 @@ fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     (title, x_label, y_label): (&str, &str, &str),
     curves: &[Curve],
-    top: usize,
+    (top, top_label): (usize, &str),
     equal_axes: bool,
 ) -> std::result::Result<(), String> {
     let (mut x0, mut x1, mut y0, mut y1) = bounds(curves);
@@ -67,7 +67,7 @@ fn panel<DB: DrawingBackend>(
     for (n, pts) in curves {
         let colour = if *n == top { BLACK } else { palette(*n) };
         let label = if *n == top {
-            format!("N = {n} (top, the policy)")
+            format!("N = {n} ({top_label})")
         } else {
             format!("N = {n} (its actions replayed)")
         };
@@ -95,9 +95,8 @@ fn panel<DB: DrawingBackend>(
 /// Draws the report's figure into `path` (PNG, written through a rename).
 pub fn draw_contact_report(report: &ContactReport, path: &Path) -> Result<()> {
     let top = report.top_segments;
-    let parting: Vec<Curve> = report
-        .rows
-        .iter()
+    let parting: Vec<Curve> = std::iter::once(&report.floor)
+        .chain(&report.rows)
         .map(|r| {
             let pts = r
                 .block_distance_mm
@@ -143,14 +142,14 @@ pub fn draw_contact_report(report: &ContactReport, path: &Path) -> Result<()> {
                 "distance (mm)",
             ),
             &parting,
-            top,
+            (top, "floor: its own actions + 1e-3 noise"),
             false,
         )?;
         panel(
             &areas[1],
             ("block path, episode 0", "lateral (mm)", "along (mm)"),
             &paths,
-            top,
+            (top, "top, the policy"),
             true,
         )?;
         panel(
@@ -161,7 +160,7 @@ pub fn draw_contact_report(report: &ContactReport, path: &Path) -> Result<()> {
                 "force (N)",
             ),
             &forces,
-            top,
+            (top, "top, the policy"),
             false,
         )
     })

@@ -14,6 +14,12 @@ use std::sync::Arc;
 /// tenth of the success radius).
 pub const PARTED_M: f64 = 0.001;
 
+/// The floor row's perturbation: each replayed action component plus this
+/// times a standard normal draw (seeded), clipped to [-1, 1]. A difference
+/// between N smaller than what this makes at the same N is chaos, not
+/// fidelity.
+pub const FLOOR_PERTURBATION: f64 = 1e-3;
+
 /// Contact statistics of a set of episodes, over the action steps with
 /// arm-block contact.
 #[derive(Debug, Clone, Default, Serialize, PartialEq)]
@@ -184,6 +190,12 @@ pub struct ContactReport {
     pub seed: u64,
     /// The top N's own episodes.
     pub top: ContactStats,
+    /// The floor: the top N against itself, its actions replayed with
+    /// [`FLOOR_PERTURBATION`] added (open loop; its closed loop is the top
+    /// N's own). How far apart two runs of the same arm drift from a
+    /// perturbation far below any N's difference: the chaos every other
+    /// row's parting must be read against.
+    pub floor: ContactRow,
     /// Every other N, in the order asked.
     pub rows: Vec<ContactRow>,
     /// The first episode at the top N (closed loop) and replayed at each
@@ -307,6 +319,20 @@ pub fn contact_report(
             t
         })
         .collect::<Result<_>>()?;
+    let floor = {
+        let mut open = Vec::with_capacity(episodes);
+        for (e, r) in reference.iter().enumerate() {
+            let perturbed = perturbed_actions(&r.actions, seed ^ ((e as u64) << 20));
+            open.push(trace_episode(
+                &top_model,
+                seed,
+                e as u64,
+                Actor::Replay(&perturbed),
+            )?);
+        }
+        progress();
+        ContactRow::new(top, &reference, &open, &reference)
+    };
     let mut rows = Vec::with_capacity(lower.len());
     let mut example = vec![reference[0].clone()];
     for &n in lower {
@@ -337,9 +363,29 @@ pub fn contact_report(
         episodes,
         seed,
         top: ContactStats::of(&reference),
+        floor,
         rows,
         example,
     })
+}
+
+/// `actions` with [`FLOOR_PERTURBATION`] x N(0, 1) added to every
+/// component (draws seeded by `seed`), clipped to the action range.
+fn perturbed_actions(actions: &[Vec<f32>], seed: u64) -> Vec<Vec<f32>> {
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, StandardNormal};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    actions
+        .iter()
+        .map(|a| {
+            a.iter()
+                .map(|&x| {
+                    let e: f64 = StandardNormal.sample(&mut rng);
+                    (f64::from(x) + FLOOR_PERTURBATION * e).clamp(-1.0, 1.0) as f32
+                })
+                .collect()
+        })
+        .collect()
 }
 
 impl ContactReport {
@@ -377,11 +423,14 @@ impl ContactReport {
         );
         s += "| N | free-arm backbone RMS (mm) | onset shift (steps) | onset point (mm) | onset force vs top | block RMS / max (mm) | parted at step | contact to parting (steps) | success | contacts | normal (N) | penetration (mm) |\n";
         s += "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-        for r in &self.rows {
+        let floor_label = format!("{} + {:.0e} (floor)", self.top_segments, FLOOR_PERTURBATION);
+        let rows = std::iter::once((floor_label, &self.floor))
+            .chain(self.rows.iter().map(|r| (r.segments.to_string(), r)));
+        for (label, r) in rows {
             let o = &r.open_loop;
             s += &format!(
                 "| {} | {:.3} | {:.1} | {:.2} | {:.2} | {:.1} / {:.1} | {:.0} | {:.0} | {:.0} % | {:.1} | {:.4} | {:.2} |\n",
-                r.segments,
+                label,
                 r.backbone_free_rms_mm,
                 r.onset_shift_steps,
                 r.onset_point_mm,

@@ -4,7 +4,7 @@
 
 use super::{FidelityReport, Reference, SWEEP_STEPS_S};
 use crate::config::{Auto, Config};
-use crate::env::{bench_env, Env, EnvModel};
+use crate::env::{bench_env, Env, EnvBenchOptions, EnvModel};
 use crate::error::Result;
 use crate::mujoco::Integrator;
 use rand::{Rng, SeedableRng};
@@ -61,7 +61,15 @@ fn fixed(config: &Config, dt_s: f64, integrator: Integrator) -> Config {
 fn env_rate(config: &Config, segments: usize) -> Result<f64> {
     let substeps = config.substeps(segments).max(1);
     let steps = (40_000 / (substeps * segments.max(1))).clamp(300, 5_000);
-    Ok(bench_env(config, segments, steps, 1, 4, 3)?.env_steps_per_s)
+    let opts = EnvBenchOptions {
+        segments,
+        steps,
+        threads: 1,
+        envs: 4,
+        rounds: 3,
+        profile: false,
+    };
+    Ok(bench_env(config, &opts, None)?.env_steps_per_s)
 }
 
 /// Judges every step of [`SWEEP_STEPS_S`] that divides the action time with

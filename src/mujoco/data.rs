@@ -2,7 +2,7 @@
 
 use super::ffi;
 use super::mj_error::MjError;
-use super::model::{raw_slice, BodyId, GeomId, Model, SiteId};
+use super::model::{raw_slice, BodyId, GeomId, Model, SiteId, StepPlan};
 use std::ptr::NonNull;
 use std::sync::Arc;
 
@@ -29,6 +29,35 @@ impl Warnings {
     pub fn diverged(&self) -> bool {
         self.bad_qpos + self.bad_qvel + self.bad_qacc + self.bad_ctrl > 0
     }
+}
+
+/// MuJoCo 2.2's timed sections (`mjtTimer`), in its order: the step, its
+/// `mj_forward` and `mj_inverse`, the forward pass's stages, and
+/// `mj_fwdPosition`'s parts. A step's time outside `forward` is the
+/// integrator's.
+pub const TIMER_NAMES: [&str; 13] = [
+    "step",
+    "forward",
+    "inverse",
+    "position",
+    "velocity",
+    "actuation",
+    "acceleration",
+    "constraint solve",
+    "kinematics",
+    "inertia",
+    "collision",
+    "make constraints",
+    "project constraints",
+];
+
+/// One MuJoCo timer: time spent in its section and how often it ran.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct TimerStat {
+    /// Total time, microseconds.
+    pub duration_us: f64,
+    /// Times the section ran.
+    pub calls: u64,
 }
 
 /// One active contact of the last forward pass, in world coordinates.
@@ -140,9 +169,11 @@ impl Data {
     /// Advances the simulation by one time step.
     ///
     /// On a scene where [`Model::folded_euler`] holds this is the folded
-    /// Euler step: the same state as `mj_step` (tested to round-off) with
-    /// one mass-matrix factorization instead of two; afterwards `qacc` is
-    /// Euler's implicit acceleration.
+    /// Euler step: one mass-matrix factorization instead of two; on a scene
+    /// without constraints the same state as `mj_step` (tested to
+    /// round-off); afterwards `qacc` is Euler's implicit acceleration. With
+    /// [`super::StepOptions::resting`] the constraint solver changes while
+    /// only the resting contacts are active.
     pub fn step(&mut self) -> Result<(), MjError> {
         self.step_n(1)
     }
@@ -151,13 +182,21 @@ impl Data {
     /// [`Data::step`]).
     pub fn step_n(&mut self, n: usize) -> Result<(), MjError> {
         let n = i32::try_from(n).map_err(|_| MjError::Invalid("too many steps".into()))?;
-        if self.model.folded_euler() {
-            // SAFETY: as in `mj_step_n`; the shim checked the model is eligible.
-            self.guarded("mj_step", |m, d| unsafe {
-                ffi::ccmj_folded_euler_step_n(m, d, n)
-            })
-        } else {
-            self.mj_step_n(n as usize)
+        match self.model.step_plan() {
+            StepPlan::MjStep => self.mj_step_n(n as usize),
+            StepPlan::Written { fold, free, .. } => {
+                let (twin, resting) = match free {
+                    Some((twin, geom)) => (twin.as_ptr() as *const ffi::mjModel, geom.0 as i32),
+                    None => (std::ptr::null(), -1),
+                };
+                let fold = i32::from(*fold);
+                // SAFETY: valid model, twin (same sizes: a copy) and data
+                // pointers, exclusive access to data; the shim checked the
+                // model is eligible when the plan was set.
+                self.guarded("mj_step", |m, d| unsafe {
+                    ffi::ccmj_euler_step_n(m, twin, resting, fold, d, n)
+                })
+            }
         }
     }
 
@@ -322,6 +361,36 @@ impl Data {
                 }
             })
             .collect()
+    }
+
+    /// Constraint rows of the last forward pass (contacts' friction
+    /// pyramids, limits, ...): the size of the problem the solver solved.
+    pub fn nefc(&self) -> usize {
+        self.raw().nefc as usize
+    }
+
+    /// Iterations the constraint solver took in the last step.
+    pub fn solver_iterations(&self) -> usize {
+        self.raw().solver_iter as usize
+    }
+
+    /// What MuJoCo's own timers recorded since the last
+    /// [`Data::clear_timers`] (only while [`super::set_timers`] is on), in
+    /// the order of [`TIMER_NAMES`].
+    pub fn timers(&self) -> [TimerStat; TIMER_NAMES.len()] {
+        let t = &self.raw().timer;
+        std::array::from_fn(|i| TimerStat {
+            duration_us: t[i].duration,
+            calls: t[i].number as u64,
+        })
+    }
+
+    /// Zeroes MuJoCo's timers.
+    pub fn clear_timers(&mut self) {
+        for t in self.raw_mut().timer.iter_mut() {
+            t.duration = 0.0;
+            t.number = 0;
+        }
     }
 
     /// MuJoCo's instability and overflow counters.

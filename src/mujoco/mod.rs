@@ -13,9 +13,9 @@ mod mj_error;
 mod model;
 mod options;
 
-pub use data::{Contact, Data, Warnings};
+pub use data::{Contact, Data, TimerStat, Warnings, TIMER_NAMES};
 pub use mj_error::MjError;
-pub use model::{ActuatorId, BodyId, GeomId, JointId, Model, SiteId, TendonId};
+pub use model::{ActuatorId, BodyId, GeomId, JointId, Model, SiteId, StepOptions, TendonId};
 pub use options::{Integrator, Jacobian, Solver};
 
 use std::sync::Once;
@@ -29,6 +29,16 @@ pub(crate) fn init() {
         // that never unwind; done once, before any other MuJoCo call of ours.
         unsafe { ffi::ccmj_init() }
     });
+}
+
+/// Turns MuJoCo's own timers on or off, for every thread and every `Data`
+/// (a global callback of the library). Each timed section then reads a
+/// clock, which a profile wants and training does not: off by default.
+pub fn set_timers(on: bool) {
+    init();
+    // SAFETY: sets MuJoCo's global time callback to a C function of the shim
+    // that never unwinds (or clears it).
+    unsafe { ffi::ccmj_set_timers(i32::from(on)) }
 }
 
 /// The version of the linked MuJoCo library, e.g. 222 for 2.2.2.

@@ -53,19 +53,64 @@ typed_id!(
 /// `Data` of many threads (wrap it in an `Arc`).
 pub struct Model {
     ptr: NonNull<ffi::mjModel>,
-    /// Whether [`super::Data::step`] may use the folded Euler step (one
-    /// factorization per step instead of two; exactly mj_step here).
-    folded_euler: bool,
+    /// How [`super::Data::step`] steps it.
+    step: StepPlan,
 }
 
-// SAFETY: see the type's documentation: the model is never mutated after
-// construction and MuJoCo only reads it during simulation.
+/// How `Data::step` advances a model: MuJoCo's `mj_step`, or its Euler
+/// step written out in the shim (`ccmj_euler_step`) with options.
+#[derive(Debug)]
+pub(super) enum StepPlan {
+    /// `mj_step` itself.
+    MjStep,
+    /// The shim's Euler step.
+    Written {
+        /// Damping folded into the mass matrix (only where it is exact).
+        fold: bool,
+        /// The solver twin and the resting geom, when set.
+        free: Option<(NonNull<ffi::mjModel>, GeomId)>,
+        /// Whether this is `mj_step` exactly (bit for bit).
+        exact: bool,
+    },
+}
+
+/// Options of the Euler step [`super::Data::step`] takes (see `shim.c`,
+/// `ccmj_euler_step`).
+///
+/// Not an option: folding the damping into the mass matrix where the scene
+/// has contacts. It saves mj_Euler's second factorization (12 % of a
+/// pushing step under contact), but the constraint solver then sees the
+/// damped arm as heavier while the contacts' regularization (from the
+/// undamped mass) stays, so the contact turns softer: a trained pushing
+/// policy made twice the contacts (14.2 against 7.2 per step at N=10,
+/// `bench-env --profile --run`). It folds only where nothing can touch,
+/// where it is mj_step exactly.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepOptions {
+    /// While every contact touches this geom (a floor only a block rests
+    /// on: the arm touches nothing), solve the constraints with this solver
+    /// instead of the model's.
+    pub resting: Option<(GeomId, super::Solver)>,
+}
+
+// SAFETY: see the type's documentation: the model (and its solver twin) is
+// never mutated after construction and MuJoCo only reads it during
+// simulation.
 unsafe impl Send for Model {}
 // SAFETY: as above; shared references only read.
 unsafe impl Sync for Model {}
 
 impl Drop for Model {
     fn drop(&mut self) {
+        if let StepPlan::Written {
+            free: Some((twin, _)),
+            ..
+        } = &self.step
+        {
+            // SAFETY: the twin was made by mj_copyModel for this model
+            // alone and is freed exactly once, here.
+            unsafe { ffi::mj_deleteModel(twin.as_ptr()) }
+        }
         // SAFETY: we own the pointer, created by mj_loadXML, freed exactly once.
         unsafe { ffi::mj_deleteModel(self.ptr.as_ptr()) }
     }
@@ -113,8 +158,17 @@ impl Model {
         match NonNull::new(ptr) {
             Some(ptr) => {
                 // SAFETY: a valid, fully compiled model.
-                let folded_euler = unsafe { ffi::ccmj_folded_euler_eligible(ptr.as_ptr()) } == 1;
-                Ok(Model { ptr, folded_euler })
+                let folded = unsafe { ffi::ccmj_folded_euler_eligible(ptr.as_ptr()) } == 1;
+                let step = if folded {
+                    StepPlan::Written {
+                        fold: true,
+                        free: None,
+                        exact: true,
+                    }
+                } else {
+                    StepPlan::MjStep
+                };
+                Ok(Model { ptr, step })
             }
             None => {
                 // SAFETY: the shim always NUL-terminates err.
@@ -127,12 +181,92 @@ impl Model {
         }
     }
 
-    /// True when the scene can create no constraint (collisions off, no
-    /// limits, equalities, friction loss, activations or sensors) and
-    /// integrates with Euler: then a step needs one factorization of the
-    /// mass matrix instead of mj_step's two (see `shim.c`).
+    /// Whether a step folds the damping into the mass matrix (one
+    /// factorization instead of mj_step's two, `shim.c`): on a scene that
+    /// can create no constraint (collisions off, no limits, equalities,
+    /// friction loss, activations or sensors) and integrates with Euler,
+    /// where it is mj_step exactly.
     pub fn folded_euler(&self) -> bool {
-        self.folded_euler
+        matches!(self.step, StepPlan::Written { fold: true, .. })
+    }
+
+    /// Whether [`super::Data::step`] is `mj_step` bit for bit.
+    pub fn steps_exactly(&self) -> bool {
+        match self.step {
+            StepPlan::MjStep => true,
+            StepPlan::Written { exact, .. } => exact,
+        }
+    }
+
+    pub(super) fn step_plan(&self) -> &StepPlan {
+        &self.step
+    }
+
+    /// Sets how [`super::Data::step`] steps this model. Fails (and changes
+    /// nothing) unless the model integrates with Euler and has no
+    /// activations, sensors or user callbacks: the written-out step leaves
+    /// those out.
+    pub fn set_step_options(&mut self, opts: StepOptions) -> Result<(), MjError> {
+        let m = self.as_ptr();
+        // SAFETY: a valid model, only read.
+        let (eligible, folded) = unsafe {
+            (
+                ffi::ccmj_euler_step_eligible(m) == 1,
+                ffi::ccmj_folded_euler_eligible(m) == 1,
+            )
+        };
+        if !eligible && opts.resting.is_some() {
+            return Err(MjError::Invalid(
+                "step options need Euler without activations, sensors or callbacks".into(),
+            ));
+        }
+        if let Some((geom, _)) = opts.resting {
+            if geom.index() >= self.ngeom() {
+                return Err(MjError::Invalid(format!(
+                    "resting geom {} of {} geoms",
+                    geom.index(),
+                    self.ngeom()
+                )));
+            }
+        }
+        let free = match opts.resting {
+            Some((geom, solver)) => {
+                let mut out: *mut ffi::mjModel = std::ptr::null_mut();
+                // SAFETY: valid model; out is written by the shim.
+                let rc =
+                    unsafe { ffi::ccmj_copy_model_with_solver(m, solver.mj_value(), &mut out) };
+                let twin =
+                    NonNull::new(out)
+                        .filter(|_| rc == 0)
+                        .ok_or_else(|| MjError::Runtime {
+                            call: "mj_copyModel",
+                            message: super::last_error_message(),
+                        })?;
+                Some((twin, geom))
+            }
+            None => None,
+        };
+        let exact = free.is_none();
+        let new = if !folded && free.is_none() {
+            StepPlan::MjStep
+        } else {
+            StepPlan::Written {
+                fold: folded,
+                free,
+                exact,
+            }
+        };
+        let old = std::mem::replace(&mut self.step, new);
+        if let StepPlan::Written {
+            free: Some((twin, _)),
+            ..
+        } = old
+        {
+            // SAFETY: the old twin belongs to this model alone; no Data can
+            // be stepping it (we hold &mut self).
+            unsafe { ffi::mj_deleteModel(twin.as_ptr()) }
+        }
+        Ok(())
     }
 
     pub(crate) fn raw(&self) -> &ffi::mjModel {

@@ -1,6 +1,7 @@
 //! The names of MuJoCo 2.2's `<option>` choices the crate uses, with their
 //! MJCF spellings: integrator, constraint solver, Jacobian storage.
 
+use super::ffi;
 use crate::value_error::UnknownName;
 use serde::{Deserialize, Serialize};
 
@@ -70,6 +71,15 @@ pub enum Solver {
 }
 
 impl Solver {
+    /// MuJoCo's `mjtSolver` value.
+    pub(super) fn mj_value(self) -> i32 {
+        match self {
+            Solver::Pgs => ffi::mjtSolver::mjSOL_PGS as i32,
+            Solver::Cg => ffi::mjtSolver::mjSOL_CG as i32,
+            Solver::Newton => ffi::mjtSolver::mjSOL_NEWTON as i32,
+        }
+    }
+
     /// The MJCF attribute value.
     pub fn mjcf_name(self) -> &'static str {
         match self {

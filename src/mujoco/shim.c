@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #define CCMJ_MSG_LEN 1024
 
@@ -116,14 +117,23 @@ int ccmj_step_n(const mjModel* m, mjData* d, int n) {
 
 int ccmj_forward(const mjModel* m, mjData* d) { CCMJ_GUARDED(mj_forward(m, d)); }
 
-int ccmj_folded_euler_eligible(const mjModel* m) {
-  // Nothing may create a constraint row (nefc stays 0), activate, sense or
-  // ask for a callback: then the step below is mj_step's Euler exactly.
+int ccmj_euler_step_eligible(const mjModel* m) {
+  // The written-out step below is mj_step's Euler exactly when nothing it
+  // leaves out applies: activations, sensors, energy, forward-inverse
+  // comparison, user callbacks.
   if (m->opt.integrator != mjINT_EULER) return 0;
-  if (!(m->opt.disableflags & mjDSBL_CONTACT)) return 0;
   if (m->opt.enableflags & (mjENBL_ENERGY | mjENBL_FWDINV)) return 0;
-  if (m->neq > 0 || m->na > 0 || m->nsensor > 0) return 0;
+  if (m->na > 0 || m->nsensor > 0) return 0;
   if (mjcb_control || mjcb_passive || mjcb_act_bias || mjcb_act_gain || mjcb_act_dyn) return 0;
+  return 1;
+}
+
+int ccmj_folded_euler_eligible(const mjModel* m) {
+  // Nothing may create a constraint row (nefc stays 0): then folding the
+  // damping into M changes nothing but the number of factorizations.
+  if (!ccmj_euler_step_eligible(m)) return 0;
+  if (!(m->opt.disableflags & mjDSBL_CONTACT)) return 0;
+  if (m->neq > 0) return 0;
   for (int i = 0; i < m->njnt; i++)
     if (m->jnt_limited[i]) return 0;
   for (int i = 0; i < m->ntendon; i++)
@@ -133,40 +143,99 @@ int ccmj_folded_euler_eligible(const mjModel* m) {
   return 1;
 }
 
-// mj_step with Euler on an unconstrained scene, one factorization instead
-// of two: mj_forward factorizes M (for qacc = M^-1 f) and mj_Euler then
-// factorizes M + h diag(damping) for its implicit damping, throwing the
-// first away. Here M + h diag(damping) is written into qM before the one
-// mj_factorM, so mj_fwdAcceleration's solve yields Euler's implicit qacc
-// directly. Same calls, same order, otherwise (2.2.2's mj_step /
-// mj_forward / mj_fwdPosition / mj_Euler); qM and qacc afterwards hold the
-// modified matrix and the implicit acceleration.
-static void ccmj_folded_euler_step(const mjModel* m, mjData* d) {
+// MuJoCo's own timers (TM_START / TM_END of 2.2's engine_macro.h) for the
+// sections this step runs itself: they record only while mjcb_time is set.
+#define CCMJ_TM_START(t) mjtNum t = mjcb_time ? mjcb_time() : 0
+#define CCMJ_TM_END(t, which)                        \
+  do {                                               \
+    if (mjcb_time) {                                 \
+      d->timer[which].duration += mjcb_time() - (t); \
+      d->timer[which].number++;                      \
+    }                                                \
+  } while (0)
+
+// Every contact is a resting one: it touches geom `resting` (the floor,
+// which only the block touches).
+static int ccmj_only_resting_contacts(const mjData* d, int resting) {
+  for (int i = 0; i < d->ncon; i++)
+    if (d->contact[i].geom1 != resting && d->contact[i].geom2 != resting) return 0;
+  return 1;
+}
+
+// mj_step with Euler, written out with 2.2.2's public calls in mj_step's
+// order (mj_step / mj_forward / mj_fwdPosition / mj_Euler), with two
+// options:
+// - fold: M + h diag(damping) is written into qM before its factorization,
+//   so mj_fwdAcceleration's solve yields Euler's implicit qacc directly and
+//   the step needs one factorization where mj_step makes two (mj_forward's
+//   of M, mj_Euler's of M + h diag(damping)). On a scene without
+//   constraints this is mj_step exactly (the Rust side folds only there:
+//   with contacts the solver would see a heavier arm under the same
+//   regularization, a softer contact).
+// - free_m (may be NULL): while every contact is a resting one on geom
+//   `resting`, the constraints are solved with free_m, the same model with
+//   another solver (PGS: the block's resting contacts alone converge in a
+//   few sweeps, where Newton factorizes the whole nv x nv Hessian). Both
+//   solve the same problem to the model's tolerance.
+// qM and qacc afterwards hold what this step used.
+static void ccmj_euler_step(const mjModel* m, const mjModel* free_m, int resting, int fold,
+                            mjData* d) {
   const mjtNum h = m->opt.timestep;
+  CCMJ_TM_START(t_step);
   mj_checkPos(m, d);
   mj_checkVel(m, d);
+  CCMJ_TM_START(t_forward);
+  CCMJ_TM_START(t_position);
+  CCMJ_TM_START(t);
   mj_kinematics(m, d);
   mj_comPos(m, d);
   mj_camlight(m, d);
   mj_tendon(m, d);
+  CCMJ_TM_END(t, mjTIMER_POS_KINEMATICS);
+  t = mjcb_time ? mjcb_time() : 0;
   mj_crb(m, d);
-  for (int i = 0; i < m->nv; i++) d->qM[m->dof_Madr[i]] += h * m->dof_damping[i];
+  if (fold)
+    for (int i = 0; i < m->nv; i++) d->qM[m->dof_Madr[i]] += h * m->dof_damping[i];
   mj_factorM(m, d);
+  CCMJ_TM_END(t, mjTIMER_POS_INERTIA);
+  t = mjcb_time ? mjcb_time() : 0;
   mj_collision(m, d);
+  CCMJ_TM_END(t, mjTIMER_POS_COLLISION);
+  t = mjcb_time ? mjcb_time() : 0;
   mj_makeConstraint(m, d);
   mj_transmission(m, d);
+  CCMJ_TM_END(t, mjTIMER_POS_MAKE);
+  const mjModel* solver_m = (free_m && ccmj_only_resting_contacts(d, resting)) ? free_m : m;
+  t = mjcb_time ? mjcb_time() : 0;
+  mj_projectConstraint(solver_m, d);
+  CCMJ_TM_END(t, mjTIMER_POS_PROJECT);
+  CCMJ_TM_END(t_position, mjTIMER_POSITION);
   mj_fwdVelocity(m, d);
   mj_fwdActuation(m, d);
   mj_fwdAcceleration(m, d);
-  mj_fwdConstraint(m, d);
+  mj_fwdConstraint(solver_m, d);
+  CCMJ_TM_END(t_forward, mjTIMER_FORWARD);
   mj_checkAcc(m, d);
-  mju_addToScl(d->qvel, d->qacc, h, m->nv);
-  mj_integratePos(m, d->qpos, d->qvel, h);
-  d->time += h;
+  if (fold) {
+    mju_addToScl(d->qvel, d->qacc, h, m->nv);
+    mj_integratePos(m, d->qpos, d->qvel, h);
+    d->time += h;
+  } else {
+    mj_Euler(m, d);
+  }
+  CCMJ_TM_END(t_step, mjTIMER_STEP);
 }
 
-int ccmj_folded_euler_step_n(const mjModel* m, mjData* d, int n) {
-  CCMJ_GUARDED(for (int i = 0; i < n; i++) ccmj_folded_euler_step(m, d));
+int ccmj_euler_step_n(const mjModel* m, const mjModel* free_m, int resting, int fold, mjData* d,
+                      int n) {
+  CCMJ_GUARDED(for (int i = 0; i < n; i++) ccmj_euler_step(m, free_m, resting, fold, d));
+}
+
+int ccmj_copy_model_with_solver(const mjModel* m, int solver, mjModel** out) {
+  CCMJ_GUARDED({
+    *out = mj_copyModel(NULL, m);
+    if (*out) (*out)->opt.solver = solver;
+  });
 }
 
 int ccmj_reset_data(const mjModel* m, mjData* d) { CCMJ_GUARDED(mj_resetData(m, d)); }
@@ -174,3 +243,13 @@ int ccmj_reset_data(const mjModel* m, mjData* d) { CCMJ_GUARDED(mj_resetData(m, 
 int ccmj_copy_data(const mjModel* m, const mjData* src, mjData* dst) {
   CCMJ_GUARDED(mj_copyData(dst, m, src));
 }
+
+// MuJoCo's timers (mjData.timer) run only while mjcb_time is set; the clock
+// is monotonic, in microseconds.
+static mjtNum ccmj_clock_us(void) {
+  struct timespec t;
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return (mjtNum)t.tv_sec * 1e6 + (mjtNum)t.tv_nsec * 1e-3;
+}
+
+void ccmj_set_timers(int on) { mjcb_time = on ? ccmj_clock_us : NULL; }

@@ -27,10 +27,24 @@ int ccmj_make_data(const mjModel* m, mjData** out);
 int ccmj_step(const mjModel* m, mjData* d);
 int ccmj_step_n(const mjModel* m, mjData* d, int n);
 int ccmj_forward(const mjModel* m, mjData* d);
-// 1 when ccmj_folded_euler_step_n is exactly mj_step on this model.
+// 1 when ccmj_euler_step_n (fold 0, free_m NULL) is exactly mj_step on
+// this model: Euler, no activations, sensors or callbacks.
+int ccmj_euler_step_eligible(const mjModel* m);
+// 1 when, besides, nothing can create a constraint: then fold 1 is
+// mj_step exactly too.
 int ccmj_folded_euler_eligible(const mjModel* m);
-int ccmj_folded_euler_step_n(const mjModel* m, mjData* d, int n);
+// n Euler steps as mj_step takes them, optionally with the damping folded
+// into M (fold) and another solver (free_m's) while every contact touches
+// geom `resting`; see shim.c.
+int ccmj_euler_step_n(const mjModel* m, const mjModel* free_m, int resting, int fold, mjData* d,
+                      int n);
+// A copy of m with opt.solver set to `solver` (mjtSolver).
+int ccmj_copy_model_with_solver(const mjModel* m, int solver, mjModel** out);
 int ccmj_reset_data(const mjModel* m, mjData* d);
 int ccmj_copy_data(const mjModel* m, const mjData* src, mjData* dst);
+// Turns MuJoCo's own timers (mjData.timer, microseconds) on or off for every
+// thread: they cost a clock read per timed section, so only a profile runs
+// with them.
+void ccmj_set_timers(int on);
 
 #endif

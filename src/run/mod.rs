@@ -18,7 +18,7 @@ mod resume;
 
 pub use lock::{LockError, LockOwner, RunLock, LOCK_FILE};
 pub use metrics::{read_metrics, truncate_metrics, MetricsRow, MetricsWriter};
-pub(crate) use plot::{draw_legend, palette, write_png, TAB10};
+pub(crate) use plot::{axis_label, draw_legend, palette, trailing_mean, write_png, TAB10};
 pub use plot::{draw_training, PLOT_SIZE_PX};
 pub use resume::{load_newest_readable, ResumeState};
 

@@ -86,7 +86,7 @@ fn runs(
 }
 
 /// Tick label with as many digits as the tick spacing needs ("1.5k", "2M").
-fn axis_label(x: f64) -> String {
+pub(crate) fn axis_label(x: f64) -> String {
     let (v, unit) = if x.abs() >= 1e6 {
         (x / 1e6, "M")
     } else if x.abs() >= 1e3 {
@@ -100,7 +100,7 @@ fn axis_label(x: f64) -> String {
 }
 
 /// Mean of each point's y with up to `window - 1` points before it.
-fn trailing_mean(pts: &[(f64, f64)], window: usize) -> Vec<(f64, f64)> {
+pub(crate) fn trailing_mean(pts: &[(f64, f64)], window: usize) -> Vec<(f64, f64)> {
     let mut sum = 0.0;
     pts.iter()
         .enumerate()

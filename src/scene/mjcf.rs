@@ -3,15 +3,17 @@
 
 use super::{SceneObject, SceneSpec};
 use crate::arm::chain::{write_actuation, write_chain, write_defaults};
-use crate::arm::{ArmError, Discretization};
+use crate::arm::{pair_friction, ArmError, ContactSkin, Discretization};
 use crate::task::block_push::BlockSpec;
 use crate::task::planar_reach_obstacle::ObstacleSpec;
 use crate::xml::{num, nums, XmlWriter};
 
-/// Collision bit masks: the arm touches only the block or the obstacle,
-/// the block touches the arm and the floor, the floor touches only the
-/// block, the obstacle only the arm.
-pub(super) const ARM_CONTYPE: u32 = 2;
+/// Collision bit masks of a scene without a skin (MuJoCo's dynamic
+/// collision: the segment capsules collide): the arm touches only the block
+/// or the obstacle, the block touches the arm and the floor, the floor
+/// touches only the block, the obstacle only the arm. A scene with a skin
+/// lists its contacts as explicit pairs instead (see [`write_contact_pairs`]).
+const ARM_CONTYPE: u32 = 2;
 const BLOCK_CONTYPE: u32 = 1;
 const BLOCK_CONAFFINITY: u32 = 3;
 const FLOOR_CONTYPE: u32 = 1;
@@ -30,18 +32,21 @@ pub fn write_scene(scene: &SceneSpec) -> Result<String, ArmError> {
             ("inertiafromgeom", "false".into()),
         ],
     );
-    w.open(
-        "option",
-        &[
-            ("timestep", num(scene.physics.timestep_s)),
-            ("integrator", scene.physics.integrator.mjcf_name().into()),
-            ("gravity", nums(&scene.gravity_m_s2)),
-            ("solver", scene.physics.solver.mjcf_name().into()),
-            ("iterations", scene.physics.solver_iterations.to_string()),
-            ("tolerance", num(scene.physics.solver_tolerance)),
-            ("jacobian", scene.physics.jacobian.mjcf_name().into()),
-        ],
-    );
+    let mut option = vec![
+        ("timestep", num(scene.physics.timestep_s)),
+        ("integrator", scene.physics.integrator.mjcf_name().into()),
+        ("gravity", nums(&scene.gravity_m_s2)),
+        ("solver", scene.physics.solver.mjcf_name().into()),
+        ("iterations", scene.physics.solver_iterations.to_string()),
+        ("tolerance", num(scene.physics.solver_tolerance)),
+        ("jacobian", scene.physics.jacobian.mjcf_name().into()),
+    ];
+    // With a skin only the listed pairs collide (`write_contact_pairs`).
+    let pairs = scene.skin.is_some() && !scene.physics.disable_contacts;
+    if pairs {
+        option.push(("collision", "predefined".into()));
+    }
+    w.open("option", &option);
     if scene.physics.disable_contacts {
         w.leaf("flag", &[("contact", "disable".into())]);
     }
@@ -58,6 +63,11 @@ pub fn write_scene(scene: &SceneSpec) -> Result<String, ArmError> {
         &disc,
         scene.physics.hinge_damping(&disc),
         capsule_contact.map(|friction| (ARM_CONTYPE, friction)),
+        |w| {
+            if let Some(skin) = scene.skin.as_ref().filter(|_| pairs) {
+                write_pair_default(w, skin);
+            }
+        },
     );
 
     w.open("worldbody", &[]);
@@ -71,9 +81,77 @@ pub fn write_scene(scene: &SceneSpec) -> Result<String, ArmError> {
     }
     write_chain(&mut w, &scene.frame, &scene.arm, &disc, scene.skin.as_ref());
     w.close();
+    if pairs {
+        if let Some(skin) = &scene.skin {
+            write_contact_pairs(&mut w, scene, skin);
+        }
+    }
 
     write_actuation(&mut w, &scene.arm, &disc);
     Ok(w.finish())
+}
+
+/// The default class `skin` of the skin's contact pairs: their parameters.
+fn write_pair_default(w: &mut XmlWriter, skin: &ContactSkin) {
+    w.open("default", &[("class", "skin".into())]);
+    w.leaf("pair", &skin.pair_attributes());
+    w.close();
+}
+
+/// The scene's contacts as explicit pairs (the option `collision` is
+/// `predefined`, so nothing else collides): the block on the floor, then
+/// every skin sphere with what the arm touches. In the order MuJoCo's
+/// dynamic collision would find them, so the contact list is the same.
+///
+/// Why not dynamic collision with bit masks: MuJoCo 2.2's broadphase pairs
+/// the world (the floor) with every body, and two arm bodies with several
+/// geoms each (a capsule and its skin spheres) are never filtered by their
+/// bit masks before the narrow phase, so it tried ~1000 geom pairs a step
+/// to find the few real ones: 15 us of a 44 us physics step at pushing N=5,
+/// 60 us at N=20 (`bench-env --profile`), more than all other collision
+/// work. The pairs are tested by their bounding spheres first.
+fn write_contact_pairs(w: &mut XmlWriter, scene: &SceneSpec, skin: &ContactSkin) {
+    w.open("contact", &[]);
+    let floor = scene.objects.iter().find_map(|o| match o {
+        SceneObject::Floor { friction } => Some(*friction),
+        _ => None,
+    });
+    for object in &scene.objects {
+        if let (SceneObject::Block(block), Some(floor_friction)) = (object, floor) {
+            // As MuJoCo mixes two geoms of equal priority: the larger
+            // friction, default solref/solimp.
+            w.leaf(
+                "pair",
+                &[
+                    ("geom1", "block".into()),
+                    ("geom2", "floor".into()),
+                    ("condim", "3".into()),
+                    (
+                        "friction",
+                        pair_friction(block.friction.max(floor_friction)),
+                    ),
+                ],
+            );
+        }
+    }
+    let touched = scene.objects.iter().find_map(|o| match o {
+        SceneObject::Block(_) => Some("block"),
+        SceneObject::Obstacle(_) => Some("obstacle"),
+        _ => None,
+    });
+    if let Some(touched) = touched {
+        for k in 0..skin.spheres {
+            w.leaf(
+                "pair",
+                &[
+                    ("class", "skin".into()),
+                    ("geom1", format!("skin{k}")),
+                    ("geom2", touched.into()),
+                ],
+            );
+        }
+    }
+    w.close();
 }
 
 fn write_floor(w: &mut XmlWriter, friction: f64) {
@@ -182,7 +260,7 @@ fn contact_line(scene: &SceneSpec) -> Option<String> {
     Some(match &scene.skin {
         None => format!("Contact: the segment capsules collide, MuJoCo's default solref/solimp, friction {} (their contact points, and so a contact's stiffness, grow with N: the capsules overlap)", num(touched_friction(scene).unwrap_or(1.0))),
         Some(c) => format!(
-            "Contact: a skin of {} spheres of the arm's radius at fixed arc positions (every {} m; geoms skin0..), which alone collide (the capsules only show the arm), so the arm's contact points and their softness are the same at every N; solref {} s, solimp {} {} (impedance at 0 and 1 mm), friction {}, priority over the {touched}'s parameters",
+            "Contact: a skin of {} spheres of the arm's radius at fixed arc positions (every {} m; geoms skin0..), which alone collide (the capsules only show the arm), so the arm's contact points and their softness are the same at every N; solref {} s, solimp {} {} (impedance at 0 and 1 mm), friction {}; the contacts are the explicit pairs under <contact> (each sphere with the {touched}), nothing else collides",
             c.spheres,
             num(scene.arm.length_m / c.spheres as f64),
             num(c.timeconst_s),

@@ -142,7 +142,6 @@ pub fn task_scene(config: &Config, segments: usize) -> Result<SceneSpec, ArmErro
             timeconst_s: config.contact.timeconst_s,
             impedance: config.contact.impedance,
             friction,
-            contype: mjcf::ARM_CONTYPE,
         });
     Ok(SceneSpec {
         name,
