@@ -44,12 +44,17 @@ pub struct LoadedPolicy {
     pub checkpoint: PathBuf,
 }
 
-/// Loads a run's config and its newest checkpoint (or `checkpoint`).
+/// Loads a run's config and the policy it hands over: `checkpoint` when
+/// given, else its best (`checkpoints/best.safetensors`, see
+/// [`crate::run::BestPolicy`]), else its newest checkpoint (a run from
+/// before best policies, or one that has not evaluated yet).
 pub fn load_policy(run: &Path, checkpoint: Option<&Path>) -> Result<LoadedPolicy> {
     let dir = RunDir::open(run)?;
     let config = Config::load_run(&dir.config_path())?;
+    let best = dir.best_checkpoint_path();
     let path = match checkpoint {
         Some(p) => p.to_path_buf(),
+        None if best.is_file() => best,
         None => dir
             .latest_checkpoint()?
             .ok_or_else(|| Error::Usage(format!("{} has no checkpoint yet", run.display())))?,

@@ -121,7 +121,9 @@ fn every_scene_has_the_skin_and_keeps_its_names() {
 /// with the contact parameters and bit masks, no `<contact>` section.
 fn dynamic_collision_xml(config: &Config, n: usize) -> String {
     let xml = complexity_curriculum::scene::scene_xml(config, n).unwrap();
-    let start = xml.rfind("<contact>").expect("a skin scene lists its pairs");
+    let start = xml
+        .rfind("<contact>")
+        .expect("a skin scene lists its pairs");
     let end = xml.rfind("</contact>").unwrap() + "</contact>".len();
     let mut xml = format!("{}{}", &xml[..start], &xml[end..]);
     xml = xml.replace(" collision=\"predefined\"", "");
@@ -149,7 +151,12 @@ fn the_explicit_pairs_collide_as_the_dynamic_collision_did() {
         assert_eq!(p.contacts, q.contacts, "step {k}");
         let d = (p.block_m[0] - q.block_m[0]).hypot(p.block_m[1] - q.block_m[1]);
         // Bit for bit in this episode; round-off apart in some others.
-        assert!(d < 1e-9, "step {k}: block {:?} vs {:?}", p.block_m, q.block_m);
+        assert!(
+            d < 1e-9,
+            "step {k}: block {:?} vs {:?}",
+            p.block_m,
+            q.block_m
+        );
     }
 }
 
@@ -166,7 +173,12 @@ fn the_resting_solver_leaves_the_push_where_newton_puts_it() {
     assert_eq!(a.onset_step(), b.onset_step());
     for (k, (p, q)) in a.steps.iter().zip(&b.steps).enumerate() {
         let d = (p.block_m[0] - q.block_m[0]).hypot(p.block_m[1] - q.block_m[1]);
-        assert!(d < 1e-5, "step {k}: block {:?} vs {:?}", p.block_m, q.block_m);
+        assert!(
+            d < 1e-5,
+            "step {k}: block {:?} vs {:?}",
+            p.block_m,
+            q.block_m
+        );
     }
 }
 
@@ -179,9 +191,16 @@ fn the_floor_row_perturbs_the_top_n_itself_and_stays_near_it() {
         |_: &[f32]| Ok::<_, complexity_curriculum::Error>(vec![1.0f32, 0.6, 0.2, -0.4]);
     let r = contact_report(&config, 10, &[2], 2, 3, &mut constant, || {}).unwrap();
     assert_eq!(r.floor.segments, 10);
-    assert_eq!(r.floor.closed_loop, r.top, "its closed loop is the top N's own");
+    assert_eq!(
+        r.floor.closed_loop, r.top,
+        "its closed loop is the top N's own"
+    );
     // Measured 0.24 mm against 13.5 mm.
-    assert!(r.floor.block_rms_mm < 1.0, "floor {} mm", r.floor.block_rms_mm);
+    assert!(
+        r.floor.block_rms_mm < 1.0,
+        "floor {} mm",
+        r.floor.block_rms_mm
+    );
     assert!(
         10.0 * r.floor.block_rms_mm < r.rows[0].block_rms_mm,
         "floor {} mm against N=2's {} mm",

@@ -6,7 +6,8 @@
 use complexity_curriculum::config::Config;
 use complexity_curriculum::curriculum::SwitchRule;
 use complexity_curriculum::eval::{evaluate, load_policy};
-use complexity_curriculum::run::{read_metrics, RunDir};
+use complexity_curriculum::ppo::read_info;
+use complexity_curriculum::run::{read_metrics, BestPolicy, ResumeState, RunDir};
 use complexity_curriculum::task::TaskKind;
 use complexity_curriculum::train::{train, TrainOptions};
 use std::sync::atomic::AtomicBool;
@@ -64,7 +65,8 @@ fn every_arm_evaluates_at_the_top_n_on_the_same_fixed_episodes() {
         let last = rows.last().unwrap();
         // The yardstick is `eval` at the top N on the fixed episodes: the
         // final policy evaluated afresh gives the very same figures.
-        let mut policy = load_policy(run.root(), None).unwrap();
+        let newest = run.latest_checkpoint().unwrap().unwrap();
+        let mut policy = load_policy(run.root(), Some(&newest)).unwrap();
         let again = evaluate(
             &c,
             &mut policy.learner,
@@ -116,4 +118,43 @@ fn the_yardstick_does_not_change_what_the_run_learns() {
         finals.push(learned);
     }
     assert_eq!(finals[0], finals[1]);
+}
+
+#[test]
+fn the_run_hands_over_the_latest_policy_within_a_standard_error_of_its_best() {
+    let mut c = config(false, 128);
+    c.train.eval_episodes = 8;
+    let dir = tempfile::tempdir().unwrap();
+    let run = RunDir::create(&dir.path().join("run")).unwrap();
+    train(&c, &run, &opts()).unwrap();
+    let rows = read_metrics(&run.metrics_path()).unwrap();
+    let evals: Vec<(u64, f64)> = rows
+        .iter()
+        .filter(|r| r.eval_top_success.is_finite())
+        .map(|r| (r.step, r.eval_top_success))
+        .collect();
+    assert_eq!(evals.len(), 6);
+    // The rule, replayed on the run's own evaluations.
+    let mut want = None;
+    for &(step, s) in &evals {
+        want = Some(BestPolicy::consider(want, step, s, 8).0);
+    }
+    let want = want.unwrap();
+    let best = run.best_checkpoint_path();
+    let info = read_info(&best).unwrap();
+    assert_eq!(
+        info.meta.step, want.step,
+        "best.safetensors holds that policy"
+    );
+    let state = ResumeState::from_meta(&info.meta).unwrap();
+    assert_eq!(state.best, Some(want));
+    // eval, export and compare take it unless a checkpoint is named; it is
+    // not a checkpoint a resume would continue from.
+    assert_eq!(load_policy(run.root(), None).unwrap().checkpoint, best);
+    assert!(!run.checkpoints().unwrap().contains(&best));
+    // Evaluated afresh on the yardstick's episodes it scores what it scored.
+    let mut policy = load_policy(run.root(), None).unwrap();
+    let again = evaluate(&c, &mut policy.learner, 2, 8, c.train.eval_seed, 1, true).unwrap();
+    let at = evals.iter().find(|e| e.0 == want.step).unwrap();
+    assert_eq!(again.success_rate, at.1);
 }

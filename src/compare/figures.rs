@@ -324,3 +324,80 @@ mod tests {
         assert!(mean_band(&[]).is_none());
     }
 }
+
+/// `(τ, share of scores >= τ)` for τ = 0, 0.01, ..., 1: a performance
+/// profile's points (rliable's run-score distribution).
+pub fn profile_points(scores: &[f64]) -> Vec<(f64, f64)> {
+    let n = scores.len().max(1) as f64;
+    (0..=100)
+        .map(|k| {
+            let tau = k as f64 / 100.0;
+            // A success rate of k episodes in n: compare with a little slack
+            // so that 0.9 counts as at least 90 %.
+            let above = scores.iter().filter(|&&s| s >= tau - 1e-9).count();
+            (tau, above as f64 / n)
+        })
+        .collect()
+}
+
+/// Draws `performance_profile.png`: per arm, the share of its runs whose
+/// final success is at least each level, at the top N and (lighter) at
+/// twice the top N (Agarwal et al. 2021: the whole distribution over
+/// seeds, where a mean hides the run that fails).
+pub fn draw_performance_profiles(
+    groups: &[String],
+    results: &[super::ArmResult],
+    top_n: usize,
+    out: &Path,
+) -> Result<()> {
+    let twice = crate::sweep::twice_top_segments(top_n);
+    let lighter = |c: RGBColor| {
+        let half = |x: u8| x + (255 - x) / 2;
+        RGBColor(half(c.0), half(c.1), half(c.2))
+    };
+    let mut lines: Vec<Line> = Vec::new();
+    for g in groups {
+        let rs: Vec<&super::ArmResult> = results.iter().filter(|r| &r.arm == g).collect();
+        let top: Vec<f64> = rs.iter().map(|r| r.final_success_top_n).collect();
+        lines.push((
+            format!("{g} at N={top_n} ({} runs)", top.len()),
+            colour(g, groups),
+            profile_points(&top),
+        ));
+        let far: Vec<f64> = rs
+            .iter()
+            .filter_map(|r| r.twice_top_n.map(|t| t.1))
+            .collect();
+        if !far.is_empty() && twice != top_n {
+            lines.push((
+                format!("{g} at N={twice} ({} runs)", far.len()),
+                lighter(colour(g, groups)),
+                profile_points(&far),
+            ));
+        }
+    }
+    figure(
+        &out.join("performance_profile.png"),
+        "performance profile: share of runs with final success >= level",
+        "success level",
+        "share of runs",
+        &lines,
+        &[],
+        &[],
+    )
+}
+
+#[cfg(test)]
+mod profile_tests {
+    use super::profile_points;
+
+    #[test]
+    fn the_profile_counts_the_runs_at_or_above_each_level() {
+        let p = profile_points(&[0.5, 0.9, 0.95]);
+        assert_eq!(p.len(), 101);
+        assert_eq!(p[0], (0.0, 1.0));
+        assert!((p[90].1 - 2.0 / 3.0).abs() < 1e-12, "0.9 counts at 90 %");
+        assert!((p[91].1 - 1.0 / 3.0).abs() < 1e-12);
+        assert_eq!(p[100].1, 0.0);
+    }
+}

@@ -51,6 +51,9 @@ pub struct ArmResult {
     pub final_return_top_n: f64,
     /// Success at each N of [`CROSS_SEGMENTS`].
     pub cross_success: Vec<f64>,
+    /// Success at twice the top N (at most 20) over the top N's episodes:
+    /// (N, success); None for a run finished before this check.
+    pub twice_top_n: Option<(usize, f64)>,
     /// The run folder.
     pub run: PathBuf,
 }
@@ -241,6 +244,7 @@ pub fn compare_from(dir: &Path) -> Result<CompareReport> {
             final_success_top_n: done.eval.success_top_n,
             final_return_top_n: done.eval.return_top_n,
             cross_success: done.eval.cross_success.iter().map(|c| c.1).collect(),
+            twice_top_n: done.eval.twice_top_n,
             run: root,
         });
     }
@@ -274,6 +278,7 @@ pub fn compare_from(dir: &Path) -> Result<CompareReport> {
         &stages,
         dir,
     )?;
+    figures::draw_performance_profiles(&groups, &results, top_n, dir)?;
     figures::draw_compare(
         &groups,
         &all_rows,
@@ -318,6 +323,7 @@ mod tests {
             final_success_top_n: 0.7,
             final_return_top_n: 0.0,
             cross_success: Vec::new(),
+            twice_top_n: None,
             run: PathBuf::new(),
         }
     }

@@ -28,6 +28,18 @@ pub fn iqm(values: &[f64]) -> f64 {
     kept.iter().sum::<f64>() / kept.len() as f64
 }
 
+/// The `q` quantile (0..1) with linear interpolation between order
+/// statistics (numpy's default); NaN for no values. `quantile(x, 0.25)` is
+/// the lower quartile.
+pub fn quantile_of(values: &[f64], q: f64) -> f64 {
+    if values.is_empty() {
+        return f64::NAN;
+    }
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    quantile(&v, q)
+}
+
 /// The plain mean; NaN for no values.
 pub fn mean(values: &[f64]) -> f64 {
     if values.is_empty() {

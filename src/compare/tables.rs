@@ -3,7 +3,7 @@
 //! cross-fidelity matrix and where the wall time went).
 
 use super::levels::{diff_ci95, mean_ci95, LEVELS};
-use super::robust::{bootstrap_difference, bootstrap_interval, iqm};
+use super::robust::{bootstrap_difference, bootstrap_interval, iqm, quantile_of};
 use super::{censored_wall, fmt_opt, ratio_text, ArmResult, Censored};
 use crate::config::Config;
 use crate::error::{Error, Result};
@@ -124,6 +124,7 @@ pub(super) fn write_tables(
         md.push_str(&format!(" {} | {vs} |\n", pm(m, h, 100.0, "%")));
     }
     md.push_str(&robust_table(groups, results, &constant_runs));
+    md.push_str(&every_seed_table(groups, results, top_n));
     md.push_str("\n## Cross-fidelity success (policy evaluated at N)\n\n| arm | seed |");
     for n in CROSS_SEGMENTS {
         md.push_str(&format!(" N={n} |"));
@@ -141,8 +142,9 @@ pub(super) fn write_tables(
     md.push_str(stages);
     md.push_str(
         "\nFigures: `top_success_vs_wall.png` (the yardstick, one line per run), \
-         `top_success_mean_vs_wall.png` (each arm's mean with its 95 % bootstrap band), `return_vs_steps.png`, \
-         `return_vs_wall.png`, `segments_vs_steps.png`.\n",
+         `top_success_mean_vs_wall.png` (each arm's mean with its 95 % bootstrap band), \
+         `performance_profile.png` (the share of runs at or above each final success, at the top N \
+         and twice it), `return_vs_steps.png`, `return_vs_wall.png`, `segments_vs_steps.png`.\n",
     );
     if !unfinished.is_empty() {
         md.push_str(&format!(
@@ -226,6 +228,70 @@ fn robust_table(groups: &[String], results: &[ArmResult], constant: &[&ArmResult
     md
 }
 
+/// The worst seed and the lower quartile of an arm's final success, at
+/// the top N and at twice it, and its largest shortfall against the
+/// constant arm on a shared seed: what one run gives a user, where the
+/// aggregates above give what many runs give on average.
+fn every_seed_table(groups: &[String], results: &[ArmResult], top_n: usize) -> String {
+    let twice = crate::sweep::twice_top_segments(top_n);
+    let mut md = format!(
+        "\n## Every seed: the worst run, the lower quartile, the shortfall against constant\n\n\
+         What one run gives a user. Worst: the lowest final success of the arm's runs (its seed); \
+         lower quartile: the 25th percentile over seeds (linear interpolation); at N={twice}: the \
+         final policy at twice the top N (at most 20), on as many episodes as at the top N. \
+         Shortfall: the largest (constant - arm) final success at the top N over the seeds both \
+         arms ran (positive: the arm is below constant on that seed).\n\n\
+         | arm | runs | worst at N={top_n} (seed) | lower quartile at N={top_n} | worst at N={twice} (seed) \
+         | lower quartile at N={twice} | largest shortfall vs constant, points (seed) |\n\
+         |---|---|---|---|---|---|---|\n"
+    );
+    let constant: Vec<&ArmResult> = results
+        .iter()
+        .filter(|r| r.arm_name == "constant")
+        .collect();
+    let worst = |rs: &[(u64, f64)]| -> String {
+        rs.iter()
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map_or("-".into(), |(seed, s)| format!("{} ({seed})", pct(*s)))
+    };
+    for arm in groups {
+        let rs: Vec<&ArmResult> = results.iter().filter(|r| &r.arm == arm).collect();
+        let top: Vec<(u64, f64)> = rs.iter().map(|r| (r.seed, r.final_success_top_n)).collect();
+        let far: Vec<(u64, f64)> = rs
+            .iter()
+            .filter_map(|r| r.twice_top_n.map(|(_, s)| (r.seed, s)))
+            .collect();
+        let q = |v: &[(u64, f64)]| {
+            pct(quantile_of(
+                &v.iter().map(|x| x.1).collect::<Vec<_>>(),
+                0.25,
+            ))
+        };
+        let shortfall = rs
+            .iter()
+            .filter(|r| r.arm_name != "constant")
+            .filter_map(|r| {
+                constant
+                    .iter()
+                    .find(|c| c.seed == r.seed)
+                    .map(|c| (r.seed, c.final_success_top_n - r.final_success_top_n))
+            })
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .map_or("-".into(), |(seed, d)| {
+                format!("{:+.0} ({seed})", 100.0 * d)
+            });
+        md.push_str(&format!(
+            "| {arm} | {} | {} | {} | {} | {} | {shortfall} |\n",
+            rs.len(),
+            worst(&top),
+            q(&top),
+            worst(&far),
+            q(&far),
+        ));
+    }
+    md
+}
+
 /// `compare.csv`: a header and one row per run (empty where a level was
 /// never reached).
 fn compare_csv(results: &[ArmResult]) -> Result<Vec<u8>> {
@@ -238,6 +304,8 @@ fn compare_csv(results: &[ArmResult]) -> Result<Vec<u8>> {
     header.push("final_success_top_n".into());
     header.push("final_return_top_n".into());
     header.extend(CROSS_SEGMENTS.iter().map(|n| format!("success_n{n}")));
+    header.push("twice_top_n".into());
+    header.push("success_twice_top_n".into());
     let mut w = csv::WriterBuilder::new()
         .terminator(csv::Terminator::Any(b'\n'))
         .from_writer(Vec::new());
@@ -256,6 +324,10 @@ fn compare_csv(results: &[ArmResult]) -> Result<Vec<u8>> {
         row.push(format!("{:.3}", r.final_success_top_n));
         row.push(format!("{:.1}", r.final_return_top_n));
         row.extend(r.cross_success.iter().map(|s| format!("{s:.3}")));
+        match r.twice_top_n {
+            Some((n, s)) => row.extend([n.to_string(), format!("{s:.3}")]),
+            None => row.extend([String::new(), String::new()]),
+        }
         w.write_record(&row).map_err(bad)?;
     }
     w.into_inner()

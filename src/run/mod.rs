@@ -17,10 +17,13 @@ mod plot;
 mod resume;
 
 pub use lock::{LockError, LockOwner, RunLock, LOCK_FILE};
+
+/// File name of the best policy's checkpoint in `checkpoints/`.
+pub const BEST_CHECKPOINT: &str = "best.safetensors";
 pub use metrics::{read_metrics, truncate_metrics, MetricsRow, MetricsWriter};
 pub(crate) use plot::{axis_label, draw_legend, palette, trailing_mean, write_png, TAB10};
 pub use plot::{draw_training, PLOT_SIZE_PX};
-pub use resume::{load_newest_readable, ResumeState};
+pub use resume::{load_newest_readable, BestPolicy, ResumeState};
 
 use crate::error::{Error, Result};
 use crate::fsutil;
@@ -109,6 +112,14 @@ impl RunDir {
     pub fn checkpoint_path(&self, update: u64) -> PathBuf {
         self.checkpoints_dir()
             .join(format!("update-{update:06}.safetensors"))
+    }
+
+    /// The checkpoint of the policy the run hands over
+    /// ([`BestPolicy`]): what `eval`, `export` and `compare` use unless a
+    /// checkpoint is named. Not among [`RunDir::checkpoints`] (a resume
+    /// continues from the newest, not from this).
+    pub fn best_checkpoint_path(&self) -> PathBuf {
+        self.checkpoints_dir().join(BEST_CHECKPOINT)
     }
 
     /// Checkpoints, oldest first.

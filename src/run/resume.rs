@@ -19,6 +19,60 @@ const META_TASK: &str = "task";
 /// resumed run collects afresh. Absent otherwise.
 const META_IN_FLIGHT: &str = "rollout_in_flight";
 const IN_FLIGHT_DISCARDED: &str = "discarded";
+/// The policy `checkpoints/best.safetensors` holds (absent before the
+/// first evaluation, and in checkpoints from before best policies).
+const META_BEST_STEP: &str = "best_step";
+const META_BEST_SUCCESS: &str = "best_success";
+const META_BEST_MAX: &str = "best_max_success";
+
+/// Which evaluated policy a run hands over: the latest whose top-N success
+/// is within one standard error of the best evaluation seen (see
+/// [`BestPolicy::consider`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BestPolicy {
+    /// Env steps the handed-over policy was trained for.
+    pub step: u64,
+    /// Its top-N success on the yardstick's episodes.
+    pub success: f64,
+    /// The best top-N success any evaluation of the run has seen.
+    pub max_success: f64,
+}
+
+impl BestPolicy {
+    /// The choice after the policy of `step` scored `success` over
+    /// `episodes` top-N episodes, given the choice `best` so far (None
+    /// before the first evaluation), and whether that policy is the one
+    /// handed over now.
+    ///
+    /// SB3's EvalCallback keeps the single best evaluation. With ~50-100
+    /// episodes an evaluation is known to 3-7 points, so that rule keeps a
+    /// lucky early policy over a later one as good; and a later policy has
+    /// had more training and a smaller learning rate. Here the later policy
+    /// wins while it is within one standard error (binomial, at the best
+    /// success seen; at least half an episode) of the best: a collapse late
+    /// in training is still not handed over.
+    pub fn consider(
+        best: Option<BestPolicy>,
+        step: u64,
+        success: f64,
+        episodes: usize,
+    ) -> (BestPolicy, bool) {
+        let max_success = best.map_or(success, |b| b.max_success.max(success));
+        let n = episodes.max(1) as f64;
+        let se = (max_success * (1.0 - max_success) / n).sqrt().max(0.5 / n);
+        match best {
+            Some(b) if success < max_success - se => (BestPolicy { max_success, ..b }, false),
+            _ => (
+                BestPolicy {
+                    step,
+                    success,
+                    max_success,
+                },
+                true,
+            ),
+        }
+    }
+}
 
 /// A run's bookkeeping at a checkpoint.
 #[derive(Debug, Clone, PartialEq)]
@@ -42,6 +96,8 @@ pub struct ResumeState {
     /// A rollout was being collected when the checkpoint was written (and
     /// is not in it).
     pub rollout_in_flight: bool,
+    /// The policy `checkpoints/best.safetensors` holds, if any yet.
+    pub best: Option<BestPolicy>,
 }
 
 impl ResumeState {
@@ -63,6 +119,11 @@ impl ResumeState {
         extra.insert(META_TASK.into(), task.into());
         if self.rollout_in_flight {
             extra.insert(META_IN_FLIGHT.into(), IN_FLIGHT_DISCARDED.into());
+        }
+        if let Some(b) = &self.best {
+            extra.insert(META_BEST_STEP.into(), b.step.to_string());
+            extra.insert(META_BEST_SUCCESS.into(), b.success.to_string());
+            extra.insert(META_BEST_MAX.into(), b.max_success.to_string());
         }
         meta
     }
@@ -90,7 +151,24 @@ impl ResumeState {
             Some(IN_FLIGHT_DISCARDED) => true,
             Some(other) => return Err(format!("extra.{META_IN_FLIGHT} = {other:?} is not valid")),
         };
+        let best = if meta.extra.contains_key(META_BEST_STEP) {
+            let b = BestPolicy {
+                step: field(meta, META_BEST_STEP)?,
+                success: field(meta, META_BEST_SUCCESS)?,
+                max_success: field(meta, META_BEST_MAX)?,
+            };
+            if !(0.0..=1.0).contains(&b.success) || !(0.0..=1.0).contains(&b.max_success) {
+                return Err(format!(
+                    "extra.{META_BEST_SUCCESS} / {META_BEST_MAX} = {} / {} are not success rates",
+                    b.success, b.max_success
+                ));
+            }
+            Some(b)
+        } else {
+            None
+        };
         Ok(ResumeState {
+            best,
             step: meta.step,
             update: meta.update,
             stage: meta.stage,
@@ -158,4 +236,58 @@ pub fn load_newest_readable(
             run.root().display()
         )
     }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_later_policy_within_one_standard_error_is_handed_over() {
+        let (b, taken) = BestPolicy::consider(None, 100, 0.80, 100);
+        assert!(taken && b.step == 100);
+        // 0.90 is new best; 0.88 is within sqrt(0.09 / 100) = 0.03 of it.
+        let (b, _) = BestPolicy::consider(Some(b), 200, 0.90, 100);
+        let (b, taken) = BestPolicy::consider(Some(b), 300, 0.88, 100);
+        assert!(taken);
+        assert_eq!((b.step, b.success, b.max_success), (300, 0.88, 0.90));
+        // A collapse is not: the 0.88 policy stays, a new best is noted.
+        let (c, taken) = BestPolicy::consider(Some(b), 400, 0.70, 100);
+        assert!(!taken);
+        assert_eq!(c, b);
+        let (d, taken) = BestPolicy::consider(Some(b), 500, 0.97, 100);
+        assert!(taken && d.max_success == 0.97);
+    }
+
+    #[test]
+    fn the_best_policy_is_read_back_from_the_checkpoint() {
+        let state = ResumeState {
+            step: 10,
+            update: 2,
+            stage: 0,
+            segments: 5,
+            stage_start_step: 0,
+            wall_s: 1.5,
+            eval_wall_s: 0.5,
+            divergences: 0,
+            rollout_in_flight: false,
+            best: Some(BestPolicy {
+                step: 8,
+                success: 0.5,
+                max_success: 0.625,
+            }),
+        };
+        assert_eq!(
+            ResumeState::from_meta(&state.to_meta("block_push")),
+            Ok(state.clone())
+        );
+        let none = ResumeState {
+            best: None,
+            ..state
+        };
+        assert_eq!(
+            ResumeState::from_meta(&none.to_meta("block_push")),
+            Ok(none)
+        );
+    }
 }

@@ -2,7 +2,7 @@
 //! idempotent — a finished run is skipped, an interrupted one resumes from
 //! its newest checkpoint (a preempted or requeued SLURM task continues).
 
-use super::{entry_at, CROSS_SEGMENTS};
+use super::{entry_at, twice_top_segments, CROSS_SEGMENTS};
 use crate::config::Config;
 use crate::error::{Error, Result};
 use crate::eval::{evaluate, load_policy};
@@ -139,6 +139,21 @@ fn evaluate_and_finish(
         threads,
         true,
     )?;
+    let twice = twice_top_segments(n);
+    let twice_top_n = if twice == n {
+        (n, top.success_rate)
+    } else {
+        let r = evaluate(
+            config,
+            &mut policy.learner,
+            twice,
+            plan.eval_episodes,
+            seed,
+            threads,
+            true,
+        )?;
+        (twice, r.success_rate)
+    };
     let mut cross = Vec::new();
     for &m in &CROSS_SEGMENTS {
         let r = evaluate(
@@ -163,6 +178,7 @@ fn evaluate_and_finish(
             success_top_n: top.success_rate,
             return_top_n: top.mean_return,
             cross_success: cross,
+            twice_top_n: Some(twice_top_n),
         },
     };
     write_done(root, &record)?;

@@ -33,7 +33,8 @@ pub use plan::{Plan, PlanEntry, PlanRequest, PLAN_FILE};
 pub use sbatch::{write_sbatch, SlurmReport};
 pub use seeds::{parse_seeds, Seeds, MAX_SEEDS};
 pub use state::{
-    run_state, write_done, DoneRecord, EntryEval, RunState, CROSS_SEGMENTS, DONE_FILE,
+    run_state, twice_top_segments, write_done, DoneRecord, EntryEval, RunState, CROSS_SEGMENTS,
+    DONE_FILE,
 };
 pub use status::{sweep_status, EntryStatus, StatusKind};
 

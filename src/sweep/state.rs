@@ -34,6 +34,17 @@ pub struct EntryEval {
     pub return_top_n: f64,
     /// Success at each N of the cross-fidelity matrix: (N, success).
     pub cross_success: Vec<(usize, f64)>,
+    /// The robustness check: (N, success) at twice the top N (at most 20,
+    /// the finest committed scene), over as many episodes as the top N's.
+    /// None in a `done.json` from before it.
+    #[serde(default)]
+    pub twice_top_n: Option<(usize, f64)>,
+}
+
+/// Twice the top N, at most 20: where a policy is checked to hold beyond
+/// the arm it was judged on (pushing 10 -> 20, reaching 15 -> 20).
+pub fn twice_top_segments(top: usize) -> usize {
+    (2 * top).min(20)
 }
 
 /// What `done.json` records.

@@ -29,8 +29,8 @@ use crate::error::Result;
 use crate::fsutil;
 use crate::ppo::Learner;
 use crate::run::{
-    draw_training, load_newest_readable, truncate_metrics, MetricsRow, MetricsWriter, ResumeState,
-    RunDir, RunLock,
+    draw_training, load_newest_readable, truncate_metrics, BestPolicy, MetricsRow, MetricsWriter,
+    ResumeState, RunDir, RunLock,
 };
 use indicatif::ProgressBar;
 use std::path::{Path, PathBuf};
@@ -201,6 +201,8 @@ pub struct Trainer {
     divergences_before: u64,
     resume_note: Option<String>,
     resumed_from: Option<PathBuf>,
+    /// The policy `checkpoints/best.safetensors` holds.
+    best: Option<BestPolicy>,
     /// Held while the trainer lives: no other process trains into `run`.
     _lock: RunLock,
 }
@@ -275,6 +277,11 @@ impl Trainer {
             session: Instant::now(),
             resume_note,
             resumed_from,
+            best: if resume {
+                resumed_best(run).or(state.as_ref().and_then(|s| s.best))
+            } else {
+                None
+            },
             _lock: lock,
         })
     }
@@ -410,6 +417,9 @@ impl Trainer {
             Some((top, current)) => (Some(top), Some(current)),
             None => (None, None),
         };
+        if let Some(top) = &eval_top {
+            self.consider_best(top.success_rate)?;
+        }
         let stats = c.stats;
         let row = MetricsRow {
             step: self.step,
@@ -452,9 +462,28 @@ impl Trainer {
         self.wall_offset_s + self.session.elapsed().as_secs_f64() - self.yardstick.session_s()
     }
 
-    /// Writes a checkpoint of the current state (atomically) and prunes old ones.
-    pub fn checkpoint(&self) -> Result<()> {
-        let state = ResumeState {
+    /// The policy the run hands over so far (`checkpoints/best.safetensors`).
+    pub fn best(&self) -> Option<BestPolicy> {
+        self.best
+    }
+
+    /// Saves the policy just evaluated (top-N success `success`) as the
+    /// best one when [`BestPolicy::consider`] says so.
+    fn consider_best(&mut self, success: f64) -> Result<()> {
+        let episodes = self.config.train.eval_episodes;
+        let (best, taken) = BestPolicy::consider(self.best, self.step, success, episodes);
+        self.best = Some(best);
+        if taken {
+            self.learner.save(
+                &self.run.best_checkpoint_path(),
+                &self.resume_state().to_meta(self.config.task.name()),
+            )?;
+        }
+        Ok(())
+    }
+
+    fn resume_state(&self) -> ResumeState {
+        ResumeState {
             step: self.step,
             update: self.update,
             stage: self.schedule.stage(),
@@ -464,7 +493,13 @@ impl Trainer {
             eval_wall_s: self.yardstick.wall_s(),
             divergences: self.divergences(),
             rollout_in_flight: self.rollouts.in_flight(),
-        };
+            best: self.best,
+        }
+    }
+
+    /// Writes a checkpoint of the current state (atomically) and prunes old ones.
+    pub fn checkpoint(&self) -> Result<()> {
+        let state = self.resume_state();
         self.learner.save(
             &self.run.checkpoint_path(self.update),
             &state.to_meta(self.config.task.name()),
@@ -481,6 +516,14 @@ impl Trainer {
             &self.run.plots_dir().join("training.png"),
         )
     }
+}
+
+/// The best policy's own record, from `checkpoints/best.safetensors`: a run
+/// stopped after saving a best policy but before its next checkpoint
+/// resumes from the checkpoint, yet hands over that newer best.
+fn resumed_best(run: &RunDir) -> Option<BestPolicy> {
+    let info = crate::ppo::read_info(&run.best_checkpoint_path()).ok()?;
+    ResumeState::from_meta(&info.meta).ok()?.best
 }
 
 fn plot_title(config: &Config, run: &RunDir) -> String {
