@@ -106,5 +106,7 @@ curriculum:
   gap_tolerance: 0.1             # gap: leave when current-N success exceeds top-N success by this
   gap_patience_evals: 3          # gap: evaluations over which the top-N return must improve
   gap_plateau_min_gain: 100.0    # gap: top-N return gain (best of the last evals) below which to leave
+  restart_lr: false              # with ppo.anneal_lr: at every switch the step size restarts at
+                                 # ppo.learning_rate and anneals to 0 over the rest of the run
   # mix: [{5: 0.75, 20: 0.25}, {20: 1.0}]   # optional, one entry per stage: the share of the
                                  # rollout's envs at each N (a mixed-fidelity batch; the stage's N among them)

@@ -103,6 +103,7 @@ impl Schedule {
                 stage_fractions: vec![1.0],
             },
             mix: Vec::new(),
+            restart_lr: false,
         };
         Schedule::new(config, total_steps, 0, 0)
     }
@@ -140,6 +141,26 @@ impl Schedule {
     /// Step at which the current stage began.
     pub fn stage_start_step(&self) -> u64 {
         self.stage_start_step
+    }
+
+    /// Whether the learning rate restarts at every switch
+    /// (`curriculum.restart_lr`, on a curriculum).
+    pub fn restarts_lr(&self) -> bool {
+        self.config.restart_lr
+    }
+
+    /// How far the learning-rate anneal is at `step` (0..1; the step size
+    /// is `(1 - progress) x ppo.learning_rate`): through the whole run, or
+    /// with `restart_lr` through the part from the current stage's start to
+    /// the end of the run.
+    pub fn lr_progress(&self, step: u64) -> f64 {
+        let start = if self.config.restart_lr {
+            self.stage_start_step.min(self.total_steps)
+        } else {
+            0
+        };
+        let span = self.total_steps.saturating_sub(start).max(1);
+        (step.saturating_sub(start) as f64 / span as f64).clamp(0.0, 1.0)
     }
 
     /// Whether the current stage is the last.
@@ -267,7 +288,22 @@ mod tests {
                 bounds: BOUNDS,
             }),
             mix: Vec::new(),
+            restart_lr: false,
         }
+    }
+
+    #[test]
+    fn a_warm_restart_anneals_from_the_stage_start_to_the_end() {
+        let mut c = adaptive();
+        c.restart_lr = true;
+        let mut s = Schedule::new(c.clone(), 1000, 0, 0);
+        assert_eq!(s.lr_progress(500), 0.5);
+        s.advance(600);
+        assert_eq!(s.lr_progress(600), 0.0);
+        assert_eq!(s.lr_progress(800), 0.5);
+        c.restart_lr = false;
+        let s = Schedule::new(c, 1000, 1, 600);
+        assert_eq!(s.lr_progress(800), 0.8);
     }
 
     fn gap_rule() -> SwitchRule {

@@ -95,6 +95,11 @@ pub struct CurriculumConfig {
     /// Mixed-fidelity stages: per stage, the share of the rollout's envs at
     /// each N (empty: every env at the stage's N).
     pub mix: Vec<StageMix>,
+    /// With `ppo.anneal_lr`: at every stage switch the step size restarts
+    /// at `ppo.learning_rate` and anneals linearly to 0 over the rest of the
+    /// run (a warm restart), instead of one anneal over the whole run that
+    /// leaves the last stage a fraction of it.
+    pub restart_lr: bool,
 }
 
 /// The rule names of a config file.
@@ -134,6 +139,8 @@ struct CurriculumFile {
     gap_plateau_min_gain: Option<f64>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     mix: Vec<StageMix>,
+    #[serde(default)]
+    restart_lr: bool,
 }
 
 /// Gap rule defaults for files written before the rule existed.
@@ -175,6 +182,7 @@ impl TryFrom<CurriculumFile> for CurriculumConfig {
             stages: f.stages,
             rule,
             mix: f.mix,
+            restart_lr: f.restart_lr,
         })
     }
 }
@@ -195,6 +203,7 @@ impl From<CurriculumConfig> for CurriculumFile {
             gap_patience_evals: None,
             gap_plateau_min_gain: None,
             mix: c.mix,
+            restart_lr: c.restart_lr,
         };
         let mut bounds = |b: StageBounds| {
             f.min_stage_fraction = Some(b.min_stage_fraction);

@@ -394,7 +394,11 @@ impl Trainer {
     /// Collects one rollout, updates the policy and appends a metrics row.
     pub fn run_update(&mut self) -> Result<MetricsRow> {
         let t0 = Instant::now();
-        let progress = self.update as f64 / self.total_updates as f64;
+        let progress = if self.schedule.restarts_lr() {
+            self.schedule.lr_progress(self.step)
+        } else {
+            self.update as f64 / self.total_updates as f64
+        };
         let last = self.update + 1 >= self.total_updates;
         let c = self
             .rollouts
