@@ -399,3 +399,110 @@ fn an_input_file_of_the_wrong_kind_is_bad_input_exit_2_naming_it() {
         &["/proc/no/such.safetensors"],
     );
 }
+
+/// A tiny pushing run (two updates, evaluated at its end) in `dir/run`.
+fn tiny_push_run(dir: &std::path::Path) -> std::path::PathBuf {
+    let cfg = dir.join("tiny.yaml");
+    std::fs::write(
+        &cfg,
+        format!("{TINY_CONFIG}  eval_every_steps: 128\n  eval_episodes: 4\n"),
+    )
+    .unwrap();
+    let run = dir.join("run");
+    let out = bin()
+        .args(["train", "--task", "block_push", "--segments", "2"])
+        .args(["--steps", "256", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&run)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    run
+}
+
+#[test]
+fn diagnose_draws_the_signals_and_the_failure_map_of_runs_side_by_side() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = tiny_push_run(dir.path());
+    let prefix = dir.path().join("figs/both");
+    let out = bin()
+        .args(["diagnose", "--episodes", "6", "--segments", "2", "--run"])
+        .arg(&run)
+        .arg("--run")
+        .arg(&run)
+        .arg("--out")
+        .arg(&prefix)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("| run | steps |") && stdout.contains("at N=2 (6)"),
+        "{stdout}"
+    );
+    for f in ["both-signals.png", "both-failures.png"] {
+        let png = std::fs::read(dir.path().join("figs").join(f)).unwrap();
+        assert!(png.starts_with(b"\x89PNG"), "{f}");
+    }
+    // One JSON line per run, with the episodes' success.
+    let json: Vec<&str> = stdout.lines().filter(|l| l.starts_with('{')).collect();
+    assert_eq!(json.len(), 2);
+    assert!(json[0].contains("\"segments\":2"));
+    // A folder that is no run: one line, exit 2.
+    assert_usage_error(
+        &[
+            "diagnose",
+            "--run",
+            dir.path().join("figs").to_str().unwrap(),
+        ],
+        &["config.yaml"],
+    );
+}
+
+#[test]
+fn bench_env_profiles_the_physics_and_replays_a_policy() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = tiny_push_run(dir.path());
+    let out = bin()
+        .args(["bench-env", "--task", "block_push", "--segments", "2"])
+        .args(["--steps", "200", "--rounds", "1", "--profile", "--run"])
+        .arg(&run)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("recorded actions"), "{stdout}");
+    for section in ["collision", "constraint solve", "inertia", "integrate"] {
+        assert!(stdout.contains(section), "{section}: {stdout}");
+    }
+    // The block rests on the floor: at least its four corner contacts.
+    let json = stdout.lines().find(|l| l.starts_with('{')).unwrap();
+    let v: serde_json::Value = serde_json::from_str(json).unwrap();
+    assert!(v["profile"]["contacts"].as_f64().unwrap() >= 4.0, "{json}");
+    // The run's task must be the one asked for.
+    assert_usage_error(
+        &[
+            "bench-env",
+            "--task",
+            "planar_reach",
+            "--segments",
+            "2",
+            "--run",
+            run.to_str().unwrap(),
+        ],
+        &["--task planar_reach", "block_push"],
+    );
+}

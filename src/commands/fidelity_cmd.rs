@@ -48,8 +48,9 @@ pub struct FidelityArgs {
     /// divergences.
     #[arg(long, value_name = "EPISODES", conflicts_with_all = ["dt", "integrator"])]
     pub divergence: Option<usize>,
-    /// Config file (task defaults otherwise).
-    #[arg(long, conflicts_with = "contact")]
+    /// Config file (task defaults otherwise; with --contact, merged over the
+    /// run's config).
+    #[arg(long)]
     pub config: Option<PathBuf>,
     /// A trained pushing policy's contact with the block: its episodes at
     /// --segments against the same starts at every N of --at, open loop
@@ -94,10 +95,15 @@ pub fn run(args: &FidelityArgs, out: Out) -> Result<()> {
     Ok(())
 }
 
-/// `--contact --run DIR`: the contact report of the run's newest policy.
+/// `--contact --run DIR`: the contact report of the policy the run hands
+/// over, under the run's config (with `--config` merged over it: a contact
+/// or step experiment on the same policy).
 fn run_contact(args: &FidelityArgs, dir: &Path, out: Out) -> Result<()> {
     let mut policy = load_policy(dir, None)?;
-    let config = policy.config.clone();
+    let config = match &args.config {
+        Some(p) => Config::load_over(&policy.config, p)?,
+        None => policy.config.clone(),
+    };
     if args.task.is_some_and(|t| t != config.task) {
         return Err(Error::Usage(format!(
             "--task: {} trained {}",
