@@ -69,17 +69,12 @@ ppo:
   reward_clip: 10.0              # clip scaled rewards to +-this
   adam_eps: 1.0e-5               # Adam epsilon
 
-# How rollouts are collected (was ppo.rollout_workers / ppo.overlap / ppo.overlap_decoupled).
-rollout:
-  mode: workers                  # sync | workers (each owns a chunk of the envs and a policy copy: no
-                                 # per-step join) | overlap (collect the next rollout during the update:
-                                 # 1.4-1.8x faster, but learns less per step early: EXPERIMENTS.md)
-  overlap_decoupled: true        # with overlap: clip against the policy before the update, weight by its ratio to the acting one
-
 train:
   total_steps: 2500000          # env steps to train (--steps); ~2 min with the curriculum (EXPERIMENTS.md)
   segments: 5                    # segments per actuator at one fidelity (--segments)
-  env_threads: 2                 # env worker threads (--threads); the learner uses one between rollouts
+  env_threads: 2                 # rollout workers (--threads): each steps its chunk of the envs with its own
+                                 # policy copy for the whole rollout; the update runs between rollouts (it
+                                 # replaced rollout.mode and ppo.overlap, which are ignored: EXPERIMENTS.md issue 29)
   seed: 0                        # seed (--seed)
   checkpoint_every_updates: 10   # checkpoint cadence (also at the end and on Ctrl-C)
   keep_checkpoints: 3            # checkpoints kept

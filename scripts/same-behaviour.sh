@@ -33,7 +33,7 @@ curriculum:
   rule: fixed
   stage_fractions: [1, 1]
 YAML
-# The old form of the rollout choices (under ppo:), overlap on.
+# The gone rollout choices (under ppo:, their oldest place), overlap on: ignored with a note.
 cat > "$W/reach-overlap-old.yaml" <<'YAML'
 ppo:
   num_envs: 8
@@ -59,7 +59,6 @@ run_all() { # BIN DIR
   log bad-integrator fidelity --task planar_reach --segments 2 --integrator bogus
   log bad-segments train --task planar_reach --segments 99
   log bad-steps train --task planar_reach --steps 0
-  log bad-modes bench-train --task planar_reach --segments 2 --modes sync,warp
   log no-task train
   log layout-reach layout --task planar_reach
   log layout-push layout --task block_push

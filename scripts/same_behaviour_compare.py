@@ -2,7 +2,7 @@
 """The comparison half of scripts/same-behaviour.sh: WORKDIR/base against
 WORKDIR/new (and the cross checks). Prints one line per difference, exits 1
 when there is any. Wall times are masked; the documented changes of form
-(config.yaml's rollout section and curriculum rule, the checkpoint's
+(config.yaml's gone rollout keys and curriculum rule, the checkpoint's
 ppo_config text) are applied to the baseline's files before comparing."""
 import csv, json, re, struct, sys
 from pathlib import Path
@@ -77,20 +77,16 @@ RULE_FIELDS = {
 
 
 def migrate_ppo_yaml(ppo):
-    """The PPO section without the rollout choices, which moved to `rollout:`."""
+    """The PPO section without the rollout choices (gone since issue 29)."""
     return {k: v for k, v in ppo.items() if k not in ROLLOUT_KEYS}
 
 
 def migrate_config(c):
-    """A baseline config.yaml in the new form (see README: rollout section)."""
+    """A baseline config.yaml in the new form: no rollout choices (README:
+    Configuration), only the curriculum rule's own settings."""
     c = dict(c)
-    ppo = c["ppo"]
-    overlap, workers = ppo.get("overlap", False), ppo.get("rollout_workers", True)
-    c["rollout"] = {
-        "mode": "overlap" if overlap else ("workers" if workers else "sync"),
-        "overlap_decoupled": ppo.get("overlap_decoupled", True),
-    }
-    c["ppo"] = migrate_ppo_yaml(ppo)
+    c.pop("rollout", None)
+    c["ppo"] = migrate_ppo_yaml(c["ppo"])
     cur = dict(c["curriculum"])
     rule = cur["rule"]
     shared = {"enabled", "stages", "rule"}
@@ -100,7 +96,7 @@ def migrate_config(c):
 
 def compare_config(a, b, label):
     ca, cb = yaml.safe_load(a.read_text()), yaml.safe_load(b.read_text())
-    ca, cb = [c if "rollout" in c else migrate_config(c) for c in (ca, cb)]
+    ca, cb = [migrate_config(c) for c in (ca, cb)]
     if ca != cb:
         differ(label, f"\n    - {ca}\n    + {cb}")
 

@@ -10,8 +10,8 @@
 //! compare, reachable, analysis of finished runs (levels, intervals, tables, figures);
 //! diagnose            the constant-action search of reaching targets; why a run stalls
 //! sweep               sweeps as folders with a plan, run locally or under SLURM
-//! train, eval         the training loop (one rollout step for every collection mode);
-//!                     evaluating a policy
+//! train, eval         the training loop (rollout workers, one per env thread, then the
+//!                     update); evaluating a policy
 //! transfer            measured transfer across N (train's advice at a costly N)
 //! fidelity            a physics setting or a coarser N judged against a reference
 //! run                 run folder, lock, metrics CSV, checkpoints (strict resume), plots

@@ -59,8 +59,8 @@ enum Command {
     /// The PPO update alone on a synthetic rollout: us per env step, GFLOP/s
     /// and the time per minibatch by phase, per learner thread count.
     BenchUpdate(bench_update_cmd::BenchUpdateArgs),
-    /// Training steps/s of the rollout paths side by side, with the time per
-    /// step split by thread (physics, observation, inference, update, waiting).
+    /// Training steps/s of the rollout workers, with the time per step split
+    /// by thread (physics, observation, inference, update, waiting).
     BenchTrain(bench_train_cmd::BenchTrainArgs),
     /// Error of a physics step against the same scene at 0.1 ms (JSON line).
     Fidelity(fidelity_cmd::FidelityArgs),

@@ -147,6 +147,35 @@ fn a_config_with_an_unknown_key_or_bad_value_is_rejected_by_field_name() {
     assert!(!dir.path().join("o").exists());
 }
 
+#[test]
+fn a_config_with_the_gone_rollout_keys_loads_with_one_note_per_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("old.yaml");
+    std::fs::write(
+        &cfg,
+        "ppo:\n  overlap: true\nrollout:\n  mode: overlap\n  overlap_decoupled: false\n",
+    )
+    .unwrap();
+    let out = bin()
+        .args(["mjcf", "--task", "planar_reach", "--segments", "2", "--out"])
+        .arg(dir.path().join("o"))
+        .arg("--config")
+        .arg(&cfg)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    for key in ["rollout.mode", "rollout.overlap_decoupled", "ppo.overlap"] {
+        let notes = err
+            .lines()
+            .filter(|l| l.contains(&format!(": {key} is gone")))
+            .count();
+        assert_eq!(notes, 1, "{key}: {err}");
+    }
+    assert!(err.contains("ignored"), "{err}");
+    assert!(dir.path().join("o").join("planar_reach_n02.xml").is_file());
+}
+
 /// `export --random` of `episodes` episodes of `task` at N=2 into `mcap`;
 /// returns its stdout.
 fn export_random(task: &str, episodes: &str, mcap: &std::path::Path) -> String {

@@ -1,10 +1,11 @@
-//! The rollout paths as a user relies on them: one env thread is exactly the
-//! synchronous PPO loop, rollout workers and overlap are deterministic for a
-//! seed and thread count, and an overlapped run stops and resumes cleanly.
+//! The rollout workers as a user relies on them: one env thread is exactly
+//! the PPO loop written out with the public pieces, a run is deterministic
+//! for a seed and the same for any thread count, and a run stopped by
+//! Ctrl-C resumes cleanly.
 
-use complexity_curriculum::config::{Config, RolloutMode};
+use complexity_curriculum::config::Config;
 use complexity_curriculum::env::{EnvModel, VecEnv};
-use complexity_curriculum::ppo::{Learner, RolloutBuffer};
+use complexity_curriculum::ppo::{ActionNoise, ActorSnapshot, Learner, RolloutBuffer};
 use complexity_curriculum::run::{read_metrics, MetricsRow, RunDir};
 use complexity_curriculum::task::TaskKind;
 use complexity_curriculum::train::{env_seed, train, TrainOptions, Trainer};
@@ -12,7 +13,7 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 /// Reaching at N=2, 6 envs x 24 steps per update, small nets.
-fn config(threads: usize, workers: bool, overlap: bool) -> Config {
+fn config(threads: usize) -> Config {
     let mut c = Config::default_for(TaskKind::PlanarReach);
     c.ppo.num_envs = 6;
     c.ppo.num_steps = 24;
@@ -20,11 +21,6 @@ fn config(threads: usize, workers: bool, overlap: bool) -> Config {
     c.ppo.update_epochs = 2;
     c.ppo.actor_hidden = vec![16, 16];
     c.ppo.critic_hidden = vec![16, 16];
-    c.rollout.mode = match (workers, overlap) {
-        (_, true) => RolloutMode::Overlap,
-        (true, false) => RolloutMode::Workers,
-        (false, false) => RolloutMode::Sync,
-    };
     c.curriculum.enabled = false;
     c.train.segments = 2;
     c.train.seed = 3;
@@ -77,7 +73,9 @@ fn run_trainer(c: &Config, updates: usize) -> (Vec<Vec<f32>>, Vec<Vec<u64>>) {
     (params(t.learner()), rows)
 }
 
-/// The PPO loop of `ppo`'s module docs, written out with the public pieces.
+/// The PPO loop of `ppo`'s module docs, written out with the public pieces:
+/// each rollout acts with a snapshot of the learner taken at its start and
+/// samples env i's actions from its own stream.
 fn reference_loop(c: &Config, updates: usize) -> Vec<Vec<f32>> {
     let ppo = &c.ppo;
     let (n, od, ad) = (ppo.num_envs, 88, 4);
@@ -90,19 +88,26 @@ fn reference_loop(c: &Config, updates: usize) -> Vec<Vec<f32>> {
     let mut prev_dones = vec![true; n];
     let total_updates = c.train.total_steps.div_ceil(ppo.batch_size() as u64);
     for update in 0..updates {
+        let actor = ActorSnapshot::of(&learner, update as u64).unwrap();
+        let mut noise = ActionNoise::for_rollout(c.train.seed, update as u64, 0..n);
         buffer.clear();
         for _ in 0..ppo.num_steps {
-            let act = learner.act(vec.obs(), false).unwrap();
+            let act = actor.act(vec.obs(), Some(&mut noise)).unwrap();
             let infos = vec.step(&act.actions).unwrap().to_vec();
             let rewards: Vec<f32> = infos.iter().map(|i| i.reward as f32).collect();
             let dones: Vec<bool> = infos.iter().map(|i| i.done()).collect();
             let mut scaled = learner.scale_rewards(&rewards, &dones);
-            for (i, info) in infos.iter().enumerate() {
-                if info.truncated && !info.diverged {
-                    let v = learner
-                        .values(&vec.final_obs()[i * od..(i + 1) * od])
-                        .unwrap();
-                    scaled[i] += ppo.gamma as f32 * v[0];
+            // Episodes the time limit cut bootstrap from their last value.
+            let cut: Vec<usize> = (0..n)
+                .filter(|&i| infos[i].truncated && !infos[i].diverged)
+                .collect();
+            if !cut.is_empty() {
+                let rows: Vec<f32> = cut
+                    .iter()
+                    .flat_map(|&i| vec.final_obs()[i * od..(i + 1) * od].to_vec())
+                    .collect();
+                for (&i, v) in cut.iter().zip(actor.values(&rows).unwrap()) {
+                    scaled[i] += ppo.gamma as f32 * v;
                 }
             }
             buffer
@@ -118,7 +123,7 @@ fn reference_loop(c: &Config, updates: usize) -> Vec<Vec<f32>> {
             prev_dones = dones;
             learner.observe_obs(vec.obs());
         }
-        let last = learner.values(vec.obs()).unwrap();
+        let last = actor.values(vec.obs()).unwrap();
         buffer
             .compute_gae(&last, &prev_dones, ppo.gamma, ppo.gae_lambda)
             .unwrap();
@@ -130,47 +135,41 @@ fn reference_loop(c: &Config, updates: usize) -> Vec<Vec<f32>> {
 }
 
 #[test]
-fn one_env_thread_is_exactly_the_synchronous_ppo_loop() {
+fn one_env_thread_is_exactly_the_ppo_loop() {
     // Episodes of 100 steps end inside the third rollout, so the time-limit
     // bootstrap is part of what is compared.
-    let c = config(1, true, false);
+    let c = config(1);
     let (trained, _) = run_trainer(&c, 5);
     assert!(trained == reference_loop(&c, 5), "bit for bit");
 }
 
 #[test]
-fn workers_and_overlap_are_deterministic_for_a_seed_and_thread_count() {
-    let mut results = Vec::new();
-    for (workers, overlap) in [(true, false), (true, true)] {
-        let c = config(2, workers, overlap);
-        let a = run_trainer(&c, 5);
-        let b = run_trainer(&c, 5);
-        // Compared without printing: a mismatch would dump every weight.
-        assert!(
-            a == b,
-            "workers {workers}, overlap {overlap}: same seed, same run"
-        );
-        assert!(
-            a.1.iter().any(|r| f64::from_bits(r[1]) > 0.0),
-            "episodes ended"
-        );
-        results.push(a);
-    }
-    let sync = run_trainer(&config(2, false, false), 5);
-    assert!(results[0].0 != sync.0, "the worker path is its own path");
+fn a_run_is_deterministic_for_a_seed_and_the_same_for_any_thread_count() {
+    let two = run_trainer(&config(2), 5);
+    // Compared without printing: a mismatch would dump every weight.
+    assert!(two == run_trainer(&config(2), 5), "same seed, same run");
     assert!(
-        results[0].0 != results[1].0,
-        "overlap acts with the policy one update stale"
+        two.1.iter().any(|r| f64::from_bits(r[1]) > 0.0),
+        "episodes ended"
     );
+    for threads in [1, 3] {
+        assert!(
+            two == run_trainer(&config(threads), 5),
+            "{threads} env threads train what 2 do"
+        );
+    }
+    let mut other_seed = config(2);
+    other_seed.train.seed = 4;
+    assert!(two.0 != run_trainer(&other_seed, 5).0, "the seed matters");
 }
 
 #[test]
-fn an_overlapped_run_stops_on_ctrl_c_and_resumes_saying_what_it_dropped() {
-    let c = config(2, true, true);
+fn a_run_stops_on_ctrl_c_and_resumes_with_no_gap_and_no_repeat() {
+    let c = config(2);
     let dir = tempfile::tempdir().unwrap();
     let run = RunDir::create(&dir.path().join("run")).unwrap();
-    // Ctrl-C before the first update ends: it finishes that update, whose
-    // overlapped rollout is in flight, and stops.
+    // Ctrl-C before the first update ends: it finishes that update,
+    // checkpoints and stops.
     let interrupted = TrainOptions {
         resume: false,
         progress: false,
@@ -181,9 +180,7 @@ fn an_overlapped_run_stops_on_ctrl_c_and_resumes_saying_what_it_dropped() {
     assert!(summary.interrupted);
     assert_eq!(summary.steps, 144);
 
-    let mut resumed = Trainer::new(&c, &run, true).unwrap();
-    let note = resumed.take_resume_note().expect("the resumed run says so");
-    assert!(note.contains("collecting afresh"), "{note}");
+    let resumed = Trainer::new(&c, &run, true).unwrap();
     assert_eq!(resumed.step(), 144);
     drop(resumed);
 
@@ -201,9 +198,4 @@ fn an_overlapped_run_stops_on_ctrl_c_and_resumes_saying_what_it_dropped() {
         .map(|r| r.step)
         .collect();
     assert_eq!(steps, vec![144, 288, 432, 576, 720], "no gap, no repeat");
-    // The last update starts no further rollout, so nothing is in flight.
-    let fresh = Trainer::new(&c, &run, true).unwrap();
-    assert!(!fresh.rollout_in_flight());
-    let mut fresh = fresh;
-    assert!(fresh.take_resume_note().is_none());
 }

@@ -312,7 +312,6 @@ fn resume_with_a_missing_or_damaged_field_in_the_newest_checkpoint_continues_fro
         ("wall_s", Some("1.5e")),
         ("divergences", Some("-3")),
         ("eval_wall_s", Some("NaN")),
-        ("rollout_in_flight", Some("kept")),
     ] {
         let dir = tempfile::tempdir().unwrap();
         let run = RunDir::create(&dir.path().join("run")).unwrap();
@@ -340,27 +339,36 @@ fn resume_with_a_missing_or_damaged_field_in_the_newest_checkpoint_continues_fro
 }
 
 #[test]
-fn a_run_folder_with_the_old_config_form_resumes() {
-    // Before the `rollout:` section the rollout choices sat under `ppo:`;
-    // a run folder written then resumes with the same settings.
-    let dir = tempfile::tempdir().unwrap();
-    let run = RunDir::create(&dir.path().join("run")).unwrap();
-    let mut config = tiny_config();
-    config.train.total_steps = 128 * 2;
-    train(&config, &run, &opts(false)).unwrap();
-    let new_form = std::fs::read_to_string(run.config_path()).unwrap();
-    let mut yaml: serde_yaml::Value = serde_yaml::from_str(&new_form).unwrap();
-    let map = yaml.as_mapping_mut().unwrap();
-    map.remove("rollout").unwrap();
-    let ppo = map.get_mut("ppo").unwrap().as_mapping_mut().unwrap();
-    ppo.insert("rollout_workers".into(), true.into());
-    ppo.insert("overlap".into(), false.into());
-    ppo.insert("overlap_decoupled".into(), true.into());
-    std::fs::write(run.config_path(), serde_yaml::to_string(&yaml).unwrap()).unwrap();
-    let old = Config::load(&run.config_path(), None).unwrap();
-    assert_eq!(old, config, "the old form reads as the same config");
-    let mut longer = old.clone();
-    longer.train.total_steps = 128 * 3;
-    let summary = train(&longer, &run, &opts(true)).unwrap();
-    assert_eq!(summary.steps, 3 * 128);
+fn a_run_folder_with_the_gone_rollout_keys_resumes() {
+    // The rollout modes are gone (issue 29); a run folder written with
+    // them, in the `rollout:` section or in its older place under `ppo:`,
+    // resumes, ignoring them.
+    for form in ["section", "under ppo"] {
+        let dir = tempfile::tempdir().unwrap();
+        let run = RunDir::create(&dir.path().join("run")).unwrap();
+        let mut config = tiny_config();
+        config.train.total_steps = 128 * 2;
+        train(&config, &run, &opts(false)).unwrap();
+        let new_form = std::fs::read_to_string(run.config_path()).unwrap();
+        let mut yaml: serde_yaml::Value = serde_yaml::from_str(&new_form).unwrap();
+        let map = yaml.as_mapping_mut().unwrap();
+        if form == "section" {
+            let mut rollout = serde_yaml::Mapping::new();
+            rollout.insert("mode".into(), "overlap".into());
+            rollout.insert("overlap_decoupled".into(), true.into());
+            map.insert("rollout".into(), rollout.into());
+        } else {
+            let ppo = map.get_mut("ppo").unwrap().as_mapping_mut().unwrap();
+            ppo.insert("rollout_workers".into(), false.into());
+            ppo.insert("overlap".into(), true.into());
+            ppo.insert("overlap_decoupled".into(), true.into());
+        }
+        std::fs::write(run.config_path(), serde_yaml::to_string(&yaml).unwrap()).unwrap();
+        let old = Config::load_run(&run.config_path()).unwrap();
+        assert_eq!(old, config, "{form}: reads as the same config");
+        let mut longer = old.clone();
+        longer.train.total_steps = 128 * 3;
+        let summary = train(&longer, &run, &opts(true)).unwrap();
+        assert_eq!(summary.steps, 3 * 128, "{form}");
+    }
 }

@@ -1,5 +1,6 @@
 #!/bin/bash
 # Issue 22: baseline (main before the learner merge) vs current learner, alternating, one env thread, sync.
+# (Binaries from before issue 29: today's bench-train has no --modes; one env thread is one worker.)
 for r in 1 2 3; do
   for b in base:/work/wt/learner-baseline-bin new:/work/runs/cc-v3; do
     name=${b%%:*}; bin=${b#*:}

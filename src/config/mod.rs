@@ -6,18 +6,17 @@
 //! keys are rejected.
 //!
 //! Files: `config_error.rs` (what can be wrong), `sections.rs` (the
-//! physics, env and train sections), `validate.rs` (the ranges).
+//! physics, env and train sections), `validate.rs` (the ranges),
+//! `removed.rs` (keys that are gone: ignored with a note).
 
 mod config_error;
+mod removed;
 mod sections;
 mod validate;
 
 pub use crate::physics_table::ResolvedPhysics;
 pub use config_error::ConfigError;
-pub use sections::{
-    Auto, AutoWord, ContactConfig, EnvConfig, PhysicsConfig, RolloutConfig, RolloutMode,
-    TrainConfig,
-};
+pub use sections::{Auto, AutoWord, ContactConfig, EnvConfig, PhysicsConfig, TrainConfig};
 
 use crate::arm::ArmSpec;
 use crate::task::TaskKind;
@@ -48,8 +47,6 @@ pub struct Config {
     pub env: EnvConfig,
     /// PPO hyper-parameters.
     pub ppo: crate::ppo::PpoConfig,
-    /// How rollouts are collected.
-    pub rollout: RolloutConfig,
     /// Training length, threads, seed and run-folder upkeep.
     pub train: TrainConfig,
     /// The fidelity curriculum.
@@ -79,58 +76,6 @@ fn merge(base: &mut serde_yaml::Value, over: serde_yaml::Value) {
         }
         (slot, v) => *slot = v,
     }
-}
-
-/// The rollout choices' old place: `ppo.rollout_workers`, `ppo.overlap`
-/// and `ppo.overlap_decoupled` (before the `rollout:` section). A file in
-/// that form (a run folder's `config.yaml` of an older version) is read as
-/// `rollout.mode` (overlap if `overlap`, else workers or sync by
-/// `rollout_workers`, each `true`/`false` by default when absent) and
-/// `rollout.overlap_decoupled`; giving both forms is refused.
-fn migrate_rollout(over: &mut serde_yaml::Value, origin: &str) -> Result<(), ConfigError> {
-    const OLD: [&str; 3] = ["rollout_workers", "overlap", "overlap_decoupled"];
-    let Some(ppo) = over.get_mut("ppo").and_then(|p| p.as_mapping_mut()) else {
-        return Ok(());
-    };
-    let mut old = std::collections::BTreeMap::new();
-    for key in OLD {
-        if let Some(v) = ppo.remove(key) {
-            let flag = v.as_bool().ok_or_else(|| ConfigError::Parse {
-                origin: origin.into(),
-                message: format!("ppo.{key}: expected true or false, got {v:?}"),
-            })?;
-            old.insert(key, flag);
-        }
-    }
-    if old.is_empty() {
-        return Ok(());
-    }
-    if over.get("rollout").is_some() {
-        return Err(ConfigError::Parse {
-            origin: origin.into(),
-            message: "ppo.rollout_workers, ppo.overlap and ppo.overlap_decoupled moved to the \
-                      rollout section (rollout.mode, rollout.overlap_decoupled); give only the new form"
-                .into(),
-        });
-    }
-    let mut rollout = serde_yaml::Mapping::new();
-    if old.contains_key("rollout_workers") || old.contains_key("overlap") {
-        let mode = if old.get("overlap").copied().unwrap_or(false) {
-            RolloutMode::Overlap
-        } else if old.get("rollout_workers").copied().unwrap_or(true) {
-            RolloutMode::Workers
-        } else {
-            RolloutMode::Sync
-        };
-        rollout.insert("mode".into(), mode.name().into());
-    }
-    if let Some(&d) = old.get("overlap_decoupled") {
-        rollout.insert("overlap_decoupled".into(), d.into());
-    }
-    if let Some(map) = over.as_mapping_mut() {
-        map.insert("rollout".into(), serde_yaml::Value::Mapping(rollout));
-    }
-    Ok(())
 }
 
 /// Sections added to the config after run folders were written with it, and
@@ -257,7 +202,7 @@ impl Config {
                 });
             }
         }
-        migrate_rollout(&mut over, origin)?;
+        removed::strip_with_notes(&mut over, origin)?;
         if !over.is_null() {
             merge(&mut value, over);
         }
@@ -316,7 +261,7 @@ impl Config {
                 wanted: base.task,
             });
         }
-        migrate_rollout(&mut over, &origin)?;
+        removed::strip_with_notes(&mut over, &origin)?;
         let mut value = serde_yaml::to_value(base).map_err(|e| ConfigError::Parse {
             origin: "the run's config".into(),
             message: e.to_string(),
@@ -419,34 +364,19 @@ mod tests {
     }
 
     #[test]
-    fn the_rollout_choices_old_place_under_ppo_reads_as_the_rollout_section() {
+    fn the_gone_rollout_keys_load_and_are_ignored() {
         let t = TaskKind::PlanarReach;
-        let old = |text: &str| {
-            Config::from_yaml_over_defaults(t, text, "t")
-                .unwrap()
-                .rollout
-        };
-        let new = |mode: RolloutMode, decoupled: bool| RolloutConfig {
-            mode,
-            overlap_decoupled: decoupled,
-        };
-        assert_eq!(
-            old("ppo:\n  overlap: true\n"),
-            new(RolloutMode::Overlap, true)
-        );
-        assert_eq!(
-            old("ppo:\n  rollout_workers: false\n  overlap_decoupled: false\n"),
-            new(RolloutMode::Sync, false)
-        );
-        assert_eq!(
-            old("ppo:\n  rollout_workers: true\n  overlap: false\n  overlap_decoupled: true\n"),
-            Config::default_for(t).rollout
-        );
-        let both = "ppo:\n  overlap: true\nrollout:\n  mode: overlap\n";
-        let e = Config::from_yaml_over_defaults(t, both, "t").unwrap_err();
-        assert!(e.to_string().contains("rollout.mode"), "{e}");
-        let e = Config::from_yaml_over_defaults(t, "rollout:\n  mode: turbo\n", "t").unwrap_err();
-        assert!(e.to_string().contains("turbo"), "{e}");
+        for text in [
+            "rollout:\n  mode: overlap\n  overlap_decoupled: false\n",
+            "ppo:\n  rollout_workers: false\n  overlap: true\n  overlap_decoupled: true\n",
+            "ppo:\n  overlap: true\nrollout:\n  mode: sync\n",
+        ] {
+            let c = Config::from_yaml_over_defaults(t, text, "t").unwrap();
+            assert_eq!(c, Config::default_for(t), "{text}");
+        }
+        let e = Config::from_yaml_over_defaults(t, "rollout:\n  turbo: 1\n", "t").unwrap_err();
+        assert!(e.to_string().contains("rollout.turbo"), "{e}");
+        assert!(!Config::default_for(t).to_yaml().contains("rollout"));
     }
 
     #[test]

@@ -125,8 +125,10 @@ pub struct TrainConfig {
     /// Segments per actuator when training at one fidelity (`--segments`);
     /// used when the curriculum is off.
     pub segments: usize,
-    /// Worker threads stepping the envs (`--threads`); the learner runs on
-    /// one thread of its own between rollouts.
+    /// Rollout workers (`--threads`): each steps its chunk of the envs
+    /// with its own copy of the policy for the whole rollout; the update
+    /// runs between rollouts. A run's results do not depend on it (each
+    /// env samples from its own streams).
     pub env_threads: usize,
     /// Seed of the policy init, action noise and episode sampling (`--seed`).
     pub seed: u64,
@@ -185,65 +187,4 @@ impl TrainConfig {
         }
         Ok(())
     }
-}
-
-/// How rollouts are collected: who acts, and when the steps reach the
-/// learner (`bench-train` measures the modes side by side).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum RolloutMode {
-    /// Inference on the main thread between env steps; the env threads are
-    /// joined at every step.
-    Sync,
-    /// Workers that each own a chunk of the envs and a copy of the policy
-    /// step the whole rollout without waiting for each other (with more
-    /// than one env thread; one env thread keeps the synchronous path).
-    Workers,
-    /// Workers collect rollout k+1 while the learner updates on rollout k,
-    /// with the policy from before that update (one update stale); the
-    /// clipped objective uses the log-probabilities of the policy that acted.
-    Overlap,
-}
-
-impl RolloutMode {
-    /// Every mode, in the order a report lists them.
-    pub const ALL: [RolloutMode; 3] = [
-        RolloutMode::Sync,
-        RolloutMode::Workers,
-        RolloutMode::Overlap,
-    ];
-
-    /// The mode's name in config files and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            RolloutMode::Sync => "sync",
-            RolloutMode::Workers => "workers",
-            RolloutMode::Overlap => "overlap",
-        }
-    }
-}
-
-impl std::str::FromStr for RolloutMode {
-    type Err = crate::value_error::UnknownName;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        crate::value_error::by_name("rollout mode", s, &RolloutMode::ALL, RolloutMode::name)
-    }
-}
-
-/// The `rollout:` section: how rollouts are collected (PPO's own
-/// hyper-parameters are in `ppo:`). Before, these were `ppo.rollout_workers`,
-/// `ppo.overlap` and `ppo.overlap_decoupled`; files in that form are read
-/// as `rollout.mode` and `rollout.overlap_decoupled`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RolloutConfig {
-    /// sync, workers or overlap (see [`RolloutMode`]).
-    pub mode: RolloutMode,
-    /// With overlap: the decoupled objective (Hilton et al. 2021) clips the
-    /// ratio against the policy at the start of the update and weights each
-    /// sample by that policy's probability over the acting one's, so the
-    /// trust region sits at the current policy while the stale samples stay
-    /// unbiased. Off: the ratio is taken against the acting policy alone (it
-    /// starts away from 1, so more samples are clipped).
-    pub overlap_decoupled: bool,
 }

@@ -175,19 +175,9 @@ impl Learner {
     }
 
     /// Threads the update uses: 2 (a data-parallel minibatch, see
-    /// `update.rs`) where the machine has two cores and nothing collects
-    /// during the update, else 1.
+    /// `update.rs`) where the machine has two cores, else 1.
     pub fn update_threads(&self) -> usize {
         self.engine.threads
-    }
-
-    /// Switches the update to the decoupled objective (Hilton et al. 2021)
-    /// for rollouts collected one update stale (`rollout.mode: overlap` with
-    /// `rollout.overlap_decoupled`): the ratio is clipped against the policy
-    /// at the start of the update and each sample is weighted by that
-    /// policy's probability over the acting one's.
-    pub fn use_decoupled_objective(&mut self, on: bool) {
-        self.engine.decoupled = on;
     }
 
     /// Sets the update's threads (1 or 2); the result is the same to
@@ -273,7 +263,12 @@ impl Learner {
         } else {
             Some(&mut self.rng)
         };
-        let (actions, log_probs) = sample_actions(&mean, &log_std, n * ad, rng);
+        let noise = rng.map(|rng| {
+            let mut noise = vec![0.0f64; n * ad];
+            fill_standard_normal(rng, &mut noise);
+            noise
+        });
+        let (actions, log_probs) = sample_actions(&mean, &log_std, noise.as_deref());
         Ok(ActOutput {
             actions,
             log_probs,
@@ -333,24 +328,22 @@ impl Learner {
     }
 }
 
-/// Actions drawn from `N(mean, exp(log_std)^2)` with `rng` (the mean itself
-/// without one) and their log-probabilities; shared by the learner and the
-/// rollout workers' snapshots so both sample the same way.
+/// Actions `mean + exp(log_std) * noise` (standard normal `noise`, one per
+/// action value; the mean itself without it), i.e. drawn from
+/// `N(mean, exp(log_std)^2)`, and their log-probabilities; shared by the
+/// learner and the rollout workers' snapshots so both sample the same way.
 pub(crate) fn sample_actions(
     mean: &[f32],
     log_std: &[f32],
-    len: usize,
-    rng: Option<&mut ChaCha8Rng>,
+    noise: Option<&[f64]>,
 ) -> (Vec<f32>, Vec<f32>) {
     let ad = log_std.len().max(1);
-    let actions = match rng {
+    let actions = match noise {
         None => mean.to_vec(),
-        Some(rng) => {
+        Some(noise) => {
             let std: Vec<f32> = log_std.iter().map(|l| l.exp()).collect();
-            let mut noise = vec![0.0f64; len];
-            fill_standard_normal(rng, &mut noise);
             mean.iter()
-                .zip(&noise)
+                .zip(noise)
                 .enumerate()
                 .map(|(i, (&m, &e))| m + std[i % ad] * e as f32)
                 .collect()
@@ -361,8 +354,7 @@ pub(crate) fn sample_actions(
 }
 
 /// Threads of a new learner's update: two on a machine with two or more
-/// cores (with `rollout.mode: overlap` the rollouts set one: the env
-/// threads need the cores while the learner updates).
+/// cores (the rollout workers are idle while it runs).
 fn default_update_threads() -> usize {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     if cores < 2 {

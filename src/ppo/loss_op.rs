@@ -1,12 +1,10 @@
 //! CleanRL's PPO loss as ONE candle op: `(heads [m, 2·act_dim + 1], batch
-//! [m, act_dim + 5]) -> [total, policy, value, entropy]`, with a
+//! [m, act_dim + 4]) -> [total, policy, value, entropy]`, with a
 //! hand-written backward to the heads.
 //!
-//! A `batch` row is `[action (act_dim) | centre log-prob | advantage |
-//! return | old value | weight]`: the ratio is taken against the centre
-//! (the acting policy, or with decoupled overlap the policy before the
-//! update) and each sample's clipped surrogate is multiplied by its weight
-//! (1, or the proximal/acting probability ratio).
+//! A `batch` row is `[action (act_dim) | old log-prob | advantage | return
+//! | old value]`: the ratio is taken against the log-probability of the
+//! policy that acted.
 //!
 //! Means are over `rows_total` rows, so the losses of a minibatch's parts
 //! (the data-parallel update's halves) add up to the whole minibatch's.
@@ -21,15 +19,14 @@ use candle_core::{CpuStorage, CustomOp2, Layout, Result, Shape, Tensor};
 /// `0.5 * ln(2 pi)`, the Gaussian log-density constant per dimension.
 pub(crate) const HALF_LN_2PI: f64 = 0.918_938_533_204_672_7;
 
-/// Column of a batch row after the actions: centre log-prob, advantage,
-/// return, old value, weight.
-const CENTRE: usize = 0;
+/// Column of a batch row after the actions: old log-prob, advantage,
+/// return, old value.
+const OLD_LOG_PROB: usize = 0;
 const ADVANTAGE: usize = 1;
 const RETURN: usize = 2;
 const OLD_VALUE: usize = 3;
-const WEIGHT: usize = 4;
 /// Columns of a batch row beyond the action.
-pub(crate) const BATCH_EXTRA: usize = 5;
+pub(crate) const BATCH_EXTRA: usize = 4;
 
 /// The loss's hyper-parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -58,7 +55,7 @@ fn log_ratio(c: &LossConfig, head: &[f32], row: &[f32], z: &mut [f32]) -> f32 {
         ls_sum += log_std[j];
     }
     let new_logp = sq * -0.5 + (-(ad as f64) * HALF_LN_2PI) as f32 - ls_sum;
-    new_logp - row[ad + CENTRE]
+    new_logp - row[ad + OLD_LOG_PROB]
 }
 
 /// A tie-splitting selector: the share of the gradient that `min`/`max`
@@ -109,10 +106,9 @@ fn row_terms(
     let ratio = lr.exp();
     let (lo, hi) = ((1.0 - c.clip_coef) as f32, (1.0 + c.clip_coef) as f32);
     let adv = row[ad + ADVANTAGE];
-    let weight = row[ad + WEIGHT];
     let surr = ratio * adv;
     let surr_clipped = ratio.clamp(lo, hi) * adv;
-    let surr_min = surr.min(surr_clipped) * weight;
+    let surr_min = surr.min(surr_clipped);
 
     let value = head[2 * ad];
     let (ret, old_value) = (row[ad + RETURN], row[ad + OLD_VALUE]);
@@ -132,7 +128,7 @@ fn row_terms(
     if let Some((g, [w_pg, w_v, w_e])) = grad {
         let inv_m = 1.0 / c.rows_total as f32;
         // pg = -mean(surr_min): d/d surr_min = -w_pg / M.
-        let d_surr_min = -w_pg * inv_m * weight;
+        let d_surr_min = -w_pg * inv_m;
         let share = first_share(surr, surr_clipped, true);
         let d_ratio = d_surr_min * (share * adv + (1.0 - share) * adv * clamp_slope(ratio, lo, hi));
         let d_logp = d_ratio * ratio;
@@ -290,23 +286,20 @@ mod tests {
         let value = heads.narrow(1, 2 * ad, 1)?.squeeze(1)?;
         let col = |k: usize| batch.narrow(1, ad + k, 1).and_then(|t| t.squeeze(1));
         let actions = batch.narrow(1, 0, ad)?;
-        let (centre, adv, ret, old_v, w) = (
-            col(CENTRE)?,
+        let (old_logp, adv, ret, old_v) = (
+            col(OLD_LOG_PROB)?,
             col(ADVANTAGE)?,
             col(RETURN)?,
             col(OLD_VALUE)?,
-            col(WEIGHT)?,
         );
         let ls_sum = log_std.sum(1)?;
         let z = ((actions - mean)? * log_std.neg()?.exp()?)?;
         let new_logp = (z.sqr()?.sum(1)?.affine(-0.5, -(ad as f64) * HALF_LN_2PI)? - &ls_sum)?;
-        let ratio = (new_logp - centre)?.exp()?;
+        let ratio = (new_logp - old_logp)?.exp()?;
         let surr = (&ratio * &adv)?;
         let surr_c = (ratio.clamp(1.0 - c.clip_coef, 1.0 + c.clip_coef)? * &adv)?;
         let n = c.rows_total as f64;
-        let pg = (surr.minimum(&surr_c)? * w)?
-            .sum_all()?
-            .affine(-1.0 / n, 0.0)?;
+        let pg = surr.minimum(&surr_c)?.sum_all()?.affine(-1.0 / n, 0.0)?;
         let v_err = (&value - &ret)?.sqr()?;
         let v_term = if c.clip_vloss {
             let delta = (&value - &old_v)?.clamp(-c.clip_coef, c.clip_coef)?;
@@ -327,11 +320,10 @@ mod tests {
     fn random_inputs(m: usize, ad: usize, dev: &Device) -> Result<(Var, Tensor)> {
         let heads = Var::randn(0f32, 0.7, (m, 2 * ad + 1), dev)?;
         let actions = Tensor::randn(0f32, 1.0, (m, ad), dev)?;
-        // Centre log-probs near the new ones so ratios straddle the clip.
-        let centre = Tensor::randn(-(ad as f32) * 1.2, 0.6, (m, 1), dev)?;
+        // Old log-probs near the new ones so ratios straddle the clip.
+        let old_logp = Tensor::randn(-(ad as f32) * 1.2, 0.6, (m, 1), dev)?;
         let rest = Tensor::randn(0f32, 1.0, (m, 3), dev)?;
-        let weight = Tensor::rand(0.5f32, 1.5, (m, 1), dev)?;
-        let batch = Tensor::cat(&[actions, centre, rest, weight], 1)?;
+        let batch = Tensor::cat(&[actions, old_logp, rest], 1)?;
         Ok((heads, batch))
     }
 

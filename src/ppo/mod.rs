@@ -66,6 +66,7 @@ pub use init::orthogonal;
 pub use learner::{ActOutput, Learner, UpdateStats};
 pub use normalize::{RewardScaler, RunningMeanStd};
 pub use policy::{Mlp, Policy};
+pub use random::ActionNoise;
 pub use snapshot::ActorSnapshot;
 pub use tanh::{exp_f32, fast_tanh, tanh_f32};
 pub use threads::init_threads;

@@ -8,8 +8,54 @@ use std::collections::BTreeMap;
 
 /// Stream of the RNG that initializes weights.
 pub(crate) const INIT_STREAM: u64 = 0;
-/// Stream of the RNG that samples actions and shuffles minibatches.
+/// Stream of the RNG that shuffles minibatches (and samples the actions of
+/// `Learner::act`; training's rollouts sample from [`ActionNoise`]).
 pub(crate) const RUN_STREAM: u64 = 1;
+
+/// The action-sampling noise of one rollout: one seeded stream per
+/// (rollout, env), so an env's actions do not depend on which worker steps
+/// it, nor on how many there are (the envs' own randomness is per env too),
+/// and a resumed run draws what an uninterrupted one would have.
+#[derive(Debug, Clone)]
+pub struct ActionNoise {
+    streams: Vec<ChaCha8Rng>,
+}
+
+impl ActionNoise {
+    /// The streams of envs `envs` (indices in the whole VecEnv) in rollout
+    /// `rollout` of a run seeded `seed`.
+    pub fn for_rollout(seed: u64, rollout: u64, envs: std::ops::Range<usize>) -> ActionNoise {
+        let base = ChaCha8Rng::seed_from_u64(seed ^ 0x5EED_A11C_E000_0000);
+        let streams = envs
+            .map(|env| {
+                let mut rng = base.clone();
+                // Envs are at most 4096 (`ppo.num_envs`): 16 bits.
+                rng.set_stream((rollout << 16) | env as u64);
+                rng
+            })
+            .collect();
+        ActionNoise { streams }
+    }
+
+    /// Envs (rows) it draws for.
+    pub fn envs(&self) -> usize {
+        self.streams.len()
+    }
+
+    /// Standard normal noise for one step, `act_dim` values per env, env
+    /// `i`'s row from its own stream.
+    pub(crate) fn draw(&mut self, act_dim: usize) -> Vec<f64> {
+        let mut out = vec![0.0; self.streams.len() * act_dim];
+        for (rng, row) in self
+            .streams
+            .iter_mut()
+            .zip(out.chunks_exact_mut(act_dim.max(1)))
+        {
+            fill_standard_normal(rng, row);
+        }
+        out
+    }
+}
 
 /// A ChaCha8 generator for `seed` on `stream`.
 pub(crate) fn rng_for(seed: u64, stream: u64) -> ChaCha8Rng {

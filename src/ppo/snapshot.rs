@@ -2,18 +2,17 @@
 //! and observation statistics, refreshed from the learner once per update.
 //!
 //! Why a copy and not a shared reference: a worker acts for its envs over a
-//! whole rollout without waiting for the other workers, and with
-//! `rollout.mode: overlap` it does so while the learner changes the weights. Each
-//! worker touches only its own copy per step (no lock, no shared cache
-//! line), so the design scales with the core count; the only shared work per
-//! update is one copy of the ~20k parameters per worker.
+//! whole rollout without waiting for the other workers. Each worker touches
+//! only its own copy per step (no lock, no shared cache line), so the design
+//! scales with the core count; the only shared work per update is one copy
+//! of the ~20k parameters per worker.
 
 use super::learner::{gaussian_log_probs, sample_actions, ActOutput, Learner};
 use super::normalize::RunningMeanStd;
 use super::policy::Policy;
+use super::random::ActionNoise;
 use super::PpoError;
 use candle_core::{Device, Tensor};
-use rand_chacha::ChaCha8Rng;
 
 /// The acting half of a learner, frozen at one update.
 #[derive(Debug)]
@@ -95,10 +94,22 @@ impl ActorSnapshot {
     }
 
     /// Acts on RAW observations like [`Learner::act`], with the frozen
-    /// statistics and weights; samples with `rng` (the mean action when
-    /// `None`).
-    pub fn act(&self, obs: &[f32], rng: Option<&mut ChaCha8Rng>) -> Result<ActOutput, PpoError> {
+    /// statistics and weights; samples row i with `noise`'s stream i (the
+    /// mean action when `None`).
+    pub fn act(&self, obs: &[f32], noise: Option<&mut ActionNoise>) -> Result<ActOutput, PpoError> {
         let n = self.rows(obs)?;
+        let ad = self.policy.act_dim();
+        let noise = match noise {
+            Some(noise) if noise.envs() != n => {
+                return Err(PpoError::Length {
+                    what: "action noise streams",
+                    expected: n,
+                    got: noise.envs(),
+                })
+            }
+            Some(noise) => Some(noise.draw(ad)),
+            None => None,
+        };
         let norm_obs = self.normalize(obs);
         let x = Tensor::from_slice(&norm_obs, (n, self.policy.obs_dim()), &Device::Cpu)?;
         let mean = self
@@ -107,8 +118,7 @@ impl ActorSnapshot {
             .flatten_all()?
             .to_vec1::<f32>()?;
         let values = self.policy.value(&x, false)?.to_vec1::<f32>()?;
-        let (actions, log_probs) =
-            sample_actions(&mean, &self.log_std, n * self.policy.act_dim(), rng);
+        let (actions, log_probs) = sample_actions(&mean, &self.log_std, noise.as_deref());
         Ok(ActOutput {
             actions,
             log_probs,
@@ -170,7 +180,6 @@ fn check_same_shape(mine: &Policy, learner: &Learner) -> Result<(), PpoError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ppo::random::rng_for;
     use crate::ppo::PpoConfig;
 
     fn config() -> PpoConfig {
@@ -210,10 +219,21 @@ mod tests {
         snap.refresh(&learner, 8)?;
         assert_eq!(snap.act(&obs, None)?, learner.act(&obs, true)?);
 
-        // Sampling is seeded by the caller's generator.
-        let (mut a, mut b) = (rng_for(1, 5), rng_for(1, 5));
-        assert_eq!(snap.act(&obs, Some(&mut a))?, snap.act(&obs, Some(&mut b))?);
+        // Sampling is seeded by the caller's streams, one per row: a row's
+        // action does not depend on the rows beside it.
+        let mut a = ActionNoise::for_rollout(1, 5, 0..2);
+        let mut b = ActionNoise::for_rollout(1, 5, 0..2);
+        let both = snap.act(&obs, Some(&mut a))?;
+        assert_eq!(both, snap.act(&obs, Some(&mut b))?);
+        let mut second = ActionNoise::for_rollout(1, 5, 1..2);
+        let alone = snap.act(&obs[3..], Some(&mut second))?;
+        assert_eq!(alone.actions, both.actions[2..]);
+        assert_ne!(both.actions[..2], both.actions[2..]);
         assert!(snap.act(&obs[..4], None).is_err());
+        assert!(
+            snap.act(&obs[..3], Some(&mut a)).is_err(),
+            "one stream per row"
+        );
         Ok(())
     }
 }

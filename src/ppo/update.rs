@@ -18,7 +18,7 @@ use super::config::PpoConfig;
 use super::heads_op::{policy_heads, with_data, WorkspacePool};
 use super::kernels::{add_with_sum_squares, sum_squares, Rows};
 use super::layout::ParamLayout;
-use super::learner::{gaussian_log_probs, UpdateStats};
+use super::learner::UpdateStats;
 use super::loss_op::{ppo_loss, ratio_stats, LossConfig, BATCH_EXTRA};
 use super::partner::Handoff;
 use super::policy::Policy;
@@ -46,9 +46,6 @@ pub(crate) struct UpdateEngine {
     pools: [WorkspacePool; 2],
     /// Threads the update uses (1 or 2).
     pub threads: usize,
-    /// The decoupled objective for rollouts one update stale (overlap):
-    /// see `Learner::use_decoupled_objective`.
-    pub decoupled: bool,
     /// The halves' summed gradient.
     grad_sum: Vec<f32>,
 }
@@ -68,10 +65,6 @@ struct Sums {
 /// The rollout as the minibatches read it.
 struct Data<'a> {
     buffer: &'a RolloutBuffer,
-    /// Log-probabilities under the policy before this update (decoupled
-    /// PPO with overlap): the ratio's centre, and with the acting ones the
-    /// samples' weights.
-    prox: Option<Vec<f32>>,
     loss: LossConfig,
     norm_adv: bool,
 }
@@ -119,7 +112,6 @@ impl UpdateEngine {
             adam,
             pools: Default::default(),
             threads,
-            decoupled: false,
         })
     }
 
@@ -162,14 +154,8 @@ impl UpdateEngine {
     ) -> Result<(UpdateStats, f64), PpoError> {
         let b = buffer.capacity();
         let mb = (b / config.num_minibatches).max(2);
-        let prox = if self.decoupled {
-            Some(self.proximal_log_probs(buffer)?)
-        } else {
-            None
-        };
         let data = Data {
             buffer,
-            prox,
             loss: LossConfig {
                 act_dim: buffer.act_dim(),
                 rows_total: mb,
@@ -251,21 +237,6 @@ impl UpdateEngine {
             learner_cpu_s: 0.0,
         };
         Ok((stats, partner_cpu_s))
-    }
-
-    /// Log-probabilities of the stored actions under θ as it is now.
-    fn proximal_log_probs(&self, buffer: &RolloutBuffer) -> Result<Vec<f32>, PpoError> {
-        let (b, od, ad) = (buffer.capacity(), buffer.obs_dim(), buffer.act_dim());
-        let obs = Tensor::from_slice(&buffer.obs, (b, od), &Device::Cpu)?;
-        let theta = self.theta.as_tensor().detach();
-        let heads = policy_heads(&obs, &theta, &self.layout, &self.pools[0])?;
-        let hw = self.layout.heads_width();
-        let lp = with_data(&heads, |h| {
-            let mean: Vec<f32> = h.chunks_exact(hw).flat_map(|r| r[..ad].to_vec()).collect();
-            let log_std = &h[ad..2 * ad];
-            Ok(gaussian_log_probs(&buffer.actions, &mean, log_std))
-        })?;
-        Ok(lp)
     }
 
     /// Forward, backward, clip and Adam on one minibatch (its second half
@@ -392,17 +363,12 @@ fn gather(
         let i = i as usize;
         obs.extend_from_slice(&buf.obs[i * od..(i + 1) * od]);
         rows.extend_from_slice(&buf.actions[i * ad..(i + 1) * ad]);
-        let acting = buf.log_probs[i];
-        let (centre, weight) = match &data.prox {
-            Some(p) => (p[i], (p[i] - acting).exp()),
-            None => (acting, 1.0),
-        };
         let a = buf.advantages[i];
         let adv = match norm {
             Some((mean, inv)) => ((a as f64 - mean) * inv) as f32,
             None => a,
         };
-        rows.extend_from_slice(&[centre, adv, buf.returns[i], buf.values[i], weight]);
+        rows.extend_from_slice(&[buf.log_probs[i], adv, buf.returns[i], buf.values[i]]);
     }
     let dev = Device::Cpu;
     Ok((
@@ -467,11 +433,10 @@ mod tests {
 
     /// The data-parallel update (each minibatch in two halves on two
     /// threads) against the one-thread update on the same rollout: same
-    /// minibatches, so the same weights, moments and stats to round-off;
-    /// with and without the decoupled (overlap) objective.
+    /// minibatches, so the same weights, moments and stats to round-off.
     #[test]
     fn two_threads_give_the_one_thread_update_to_round_off() -> Result<(), PpoError> {
-        for overlap in [false, true] {
+        {
             let config = PpoConfig {
                 num_envs: 8,
                 num_steps: 32,
@@ -486,10 +451,8 @@ mod tests {
             let buf = synthetic_rollout(&mut source, 9)?;
             let mut one = Learner::new(od, ad, &config, 4)?;
             one.set_update_threads(1)?;
-            one.use_decoupled_objective(overlap);
             let mut two = Learner::new(od, ad, &config, 4)?;
             two.set_update_threads(2)?;
-            two.use_decoupled_objective(overlap);
             for round in 0..2 {
                 let s1 = one.update(&buf, 0.1)?;
                 let s2 = two.update(&buf, 0.1)?;
@@ -501,10 +464,7 @@ mod tests {
                     ("approx kl", s1.approx_kl, s2.approx_kl),
                     ("grad norm", s1.grad_norm, s2.grad_norm),
                 ] {
-                    assert!(
-                        close(a, b),
-                        "overlap {overlap} round {round} {what}: {a} vs {b}"
-                    );
+                    assert!(close(a, b), "round {round} {what}: {a} vs {b}");
                 }
                 assert_eq!(s1.epochs, s2.epochs);
                 let (w1, w2) = (weights(&one)?, weights(&two)?);
@@ -513,10 +473,7 @@ mod tests {
                     .zip(&w2)
                     .map(|(a, b)| (a - b).abs())
                     .fold(0.0, f32::max);
-                assert!(
-                    diff < 1e-5,
-                    "overlap {overlap} round {round}: weights differ by {diff}"
-                );
+                assert!(diff < 1e-5, "round {round}: weights differ by {diff}");
                 // The halves really ran: the sums differ in order somewhere.
                 if round == 1 {
                     assert_ne!(w1, w2, "the two-thread update took the one-thread path");

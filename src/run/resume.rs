@@ -14,11 +14,6 @@ const META_EVAL_WALL: &str = "eval_wall_s";
 const META_DIVERGENCES: &str = "divergences";
 const META_STAGE_START: &str = "stage_start_step";
 const META_TASK: &str = "task";
-/// Set in a checkpoint written while a rollout was being collected
-/// (`rollout.mode: overlap`): that rollout is not in the checkpoint, so a
-/// resumed run collects afresh. Absent otherwise.
-const META_IN_FLIGHT: &str = "rollout_in_flight";
-const IN_FLIGHT_DISCARDED: &str = "discarded";
 /// The policy `checkpoints/best.safetensors` holds (absent before the
 /// first evaluation, and in checkpoints from before best policies).
 const META_BEST_STEP: &str = "best_step";
@@ -93,9 +88,6 @@ pub struct ResumeState {
     pub eval_wall_s: f64,
     /// Diverged episodes so far.
     pub divergences: u64,
-    /// A rollout was being collected when the checkpoint was written (and
-    /// is not in it).
-    pub rollout_in_flight: bool,
     /// The policy `checkpoints/best.safetensors` holds, if any yet.
     pub best: Option<BestPolicy>,
 }
@@ -117,9 +109,6 @@ impl ResumeState {
         extra.insert(META_DIVERGENCES.into(), self.divergences.to_string());
         extra.insert(META_STAGE_START.into(), self.stage_start_step.to_string());
         extra.insert(META_TASK.into(), task.into());
-        if self.rollout_in_flight {
-            extra.insert(META_IN_FLIGHT.into(), IN_FLIGHT_DISCARDED.into());
-        }
         if let Some(b) = &self.best {
             extra.insert(META_BEST_STEP.into(), b.step.to_string());
             extra.insert(META_BEST_SUCCESS.into(), b.success.to_string());
@@ -146,11 +135,6 @@ impl ResumeState {
                 return Err(format!("extra.{key} = {x} is not a duration"));
             }
         }
-        let rollout_in_flight = match meta.extra.get(META_IN_FLIGHT).map(String::as_str) {
-            None => false,
-            Some(IN_FLIGHT_DISCARDED) => true,
-            Some(other) => return Err(format!("extra.{META_IN_FLIGHT} = {other:?} is not valid")),
-        };
         let best = if meta.extra.contains_key(META_BEST_STEP) {
             let b = BestPolicy {
                 step: field(meta, META_BEST_STEP)?,
@@ -177,7 +161,6 @@ impl ResumeState {
             wall_s,
             eval_wall_s,
             divergences: field(meta, META_DIVERGENCES)?,
-            rollout_in_flight,
         })
     }
 }
@@ -270,7 +253,6 @@ mod tests {
             wall_s: 1.5,
             eval_wall_s: 0.5,
             divergences: 0,
-            rollout_in_flight: false,
             best: Some(BestPolicy {
                 step: 8,
                 success: 0.5,
@@ -287,7 +269,14 @@ mod tests {
         };
         assert_eq!(
             ResumeState::from_meta(&none.to_meta("block_push")),
-            Ok(none)
+            Ok(none.clone())
         );
+        // Checkpoints of runs with overlap (gone since issue 29) may say a
+        // rollout was in flight: it never was in the file, so they read as
+        // any other.
+        let mut meta = none.to_meta("block_push");
+        meta.extra
+            .insert("rollout_in_flight".into(), "discarded".into());
+        assert_eq!(ResumeState::from_meta(&meta), Ok(none));
     }
 }

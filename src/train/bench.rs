@@ -1,21 +1,28 @@
-//! Training steps per second (`bench-train`) of the rollout paths side by
-//! side (synchronous, workers, workers with overlap), with the wall time per
-//! step split by thread into physics, observation, inference, update and
-//! waiting, so a user sees what sets the pace.
+//! Training steps per second (`bench-train`) of the rollout workers, with
+//! the wall time per step split by thread into physics, observation,
+//! inference, update and waiting, so a user sees what sets the pace.
 
 use super::{TrainTiming, Trainer};
-use crate::config::{Config, RolloutMode};
-use crate::error::{Error, Result};
+use crate::config::Config;
+use crate::error::Result;
 use crate::run::RunDir;
 use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;
 
-/// One mode's result.
+/// What `bench-train` measures.
 #[derive(Debug, Clone, Serialize)]
-pub struct ModeReport {
-    /// The mode.
-    pub mode: RolloutMode,
+pub struct TrainBenchReport {
+    /// Task name.
+    pub task: String,
+    /// Segments per actuator.
+    pub segments: usize,
+    /// Env threads (rollout workers).
+    pub threads: usize,
+    /// Cores the machine offers.
+    pub cores: usize,
+    /// Steps trained per round.
+    pub steps: u64,
     /// Training env steps per second, median over rounds.
     pub steps_per_s: f64,
     /// Every round's figure, in the order run.
@@ -30,23 +37,6 @@ pub struct ModeReport {
     /// The per-thread split of the median round, as a markdown table.
     #[serde(skip)]
     pub table: String,
-}
-
-/// What `bench-train` measures.
-#[derive(Debug, Clone, Serialize)]
-pub struct TrainBenchReport {
-    /// Task name.
-    pub task: String,
-    /// Segments per actuator.
-    pub segments: usize,
-    /// Env threads.
-    pub threads: usize,
-    /// Cores the machine offers.
-    pub cores: usize,
-    /// Steps trained per round and mode.
-    pub steps: u64,
-    /// One entry per mode.
-    pub modes: Vec<ModeReport>,
 }
 
 /// One measured run.
@@ -85,19 +75,14 @@ fn one_round(config: &Config, scratch: &std::path::Path) -> Result<Round> {
     result
 }
 
-/// Measures each mode `rounds` times, alternating, so all share the
-/// machine's drift.
+/// Trains `steps` steps at constant N, `rounds` times; reports the median.
 pub fn bench_train(
     config: &Config,
     segments: usize,
     steps: u64,
     threads: usize,
-    modes: &[RolloutMode],
     rounds: usize,
 ) -> Result<TrainBenchReport> {
-    if modes.is_empty() {
-        return Err(Error::Usage("--modes: give at least one mode".into()));
-    }
     let mut base = config.clone();
     base.curriculum.enabled = false;
     base.train.segments = segments;
@@ -110,44 +95,30 @@ pub fn bench_train(
     base.validate()?;
     let scratch_root: PathBuf =
         std::env::temp_dir().join(format!("cc-bench-train-{}", std::process::id()));
-    let mut results: Vec<Vec<Round>> = vec![Vec::new(); modes.len()];
-    let bar = crate::progress::bar((rounds * modes.len()) as u64, "runs");
+    let mut results: Vec<Round> = Vec::new();
+    let bar = crate::progress::bar(rounds.max(1) as u64, "runs");
     for round in 0..rounds.max(1) {
-        for (k, mode) in modes.iter().enumerate() {
-            let mut c = base.clone();
-            c.rollout.mode = *mode;
-            let dir = scratch_root.join(format!("{}-{round}", mode.name()));
-            results[k].push(one_round(&c, &dir)?);
-            bar.inc(1);
-        }
+        let dir = scratch_root.join(format!("round-{round}"));
+        results.push(one_round(&base, &dir)?);
+        bar.inc(1);
     }
     bar.finish_and_clear();
     let _ = std::fs::remove_dir_all(&scratch_root);
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let modes = modes
-        .iter()
-        .zip(results)
-        .map(|(&mode, rs)| {
-            let rates: Vec<f64> = rs.iter().map(|r| r.steps_per_s).collect();
-            let mid = median_index(&rates);
-            let work_us = rs[mid].timing.work_us_per_step();
-            ModeReport {
-                mode,
-                steps_per_s: rates[mid],
-                rounds_steps_per_s: rates,
-                work_us_per_step: work_us,
-                cpu_us_per_step: rs[mid].cpu_us_per_step,
-                core_limit_steps_per_s: 1e6 * cores.min(threads + 1) as f64 / work_us,
-                table: rs[mid].timing.table(),
-            }
-        })
-        .collect();
+    let rates: Vec<f64> = results.iter().map(|r| r.steps_per_s).collect();
+    let mid = &results[median_index(&rates)];
+    let work_us = mid.timing.work_us_per_step();
     Ok(TrainBenchReport {
         task: config.task.name().into(),
         segments,
         threads,
         cores,
         steps,
-        modes,
+        steps_per_s: mid.steps_per_s,
+        rounds_steps_per_s: rates,
+        work_us_per_step: work_us,
+        cpu_us_per_step: mid.cpu_us_per_step,
+        core_limit_steps_per_s: 1e6 * cores.min(threads + 1) as f64 / work_us,
+        table: mid.timing.table(),
     })
 }

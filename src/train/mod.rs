@@ -2,10 +2,11 @@
 //! as it goes, checkpointing atomically and stopping cleanly on Ctrl-C.
 //!
 //! Files: this one (the loop [`train`] and the [`Trainer`] it drives: run
-//! folder, learner, schedule, counters), `rollout.rs` (how rollouts are
-//! collected: sync, workers, overlap), `step.rs` (the one step every mode
-//! takes), `worker.rs` (the rollout workers), `yardstick.rs` (the top-N
-//! evaluation), `episodes.rs`, `timing.rs`, `bench.rs` (`bench-train`).
+//! folder, learner, schedule, counters), `rollout.rs` (collecting a rollout
+//! and updating on it), `worker.rs` (the rollout workers, one per env
+//! thread), `step.rs` (one step of a worker and its commit to the learner),
+//! `yardstick.rs` (the top-N evaluation), `episodes.rs`, `timing.rs`,
+//! `bench.rs` (`bench-train`).
 
 pub mod bench;
 mod episodes;
@@ -101,9 +102,6 @@ pub fn train(config: &Config, run: &RunDir, opts: &TrainOptions) -> Result<Train
     } else {
         ProgressBar::hidden()
     };
-    if let Some(note) = t.take_resume_note() {
-        bar.println(note);
-    }
     let mut interrupted = false;
     while !t.finished() {
         let row = t.run_update()?;
@@ -125,13 +123,6 @@ pub fn train(config: &Config, run: &RunDir, opts: &TrainOptions) -> Result<Train
         let last = t.finished();
         let u = t.updates();
         if switch && !last {
-            if t.rollout_in_flight() {
-                bar.println(format!(
-                    "step {}: the rollout collected during the last update (N = {}) is dropped at the switch",
-                    row.step,
-                    t.schedule().segments()
-                ));
-            }
             t.advance_stage()?;
             bar.println(format!(
                 "step {}: stage {} -> N = {}",
@@ -147,12 +138,6 @@ pub fn train(config: &Config, run: &RunDir, opts: &TrainOptions) -> Result<Train
             t.plot()?;
         }
         if interrupted {
-            if t.rollout_in_flight() {
-                bar.println(format!(
-                    "stopping at update {u}: the rollout collected during it is not kept \
-                     (--resume collects afresh)"
-                ));
-            }
             break;
         }
     }
@@ -199,7 +184,6 @@ pub struct Trainer {
     /// Divergences of the stages before the current one (and of the
     /// sessions before this one).
     divergences_before: u64,
-    resume_note: Option<String>,
     resumed_from: Option<PathBuf>,
     /// The policy `checkpoints/best.safetensors` holds.
     best: Option<BestPolicy>,
@@ -253,13 +237,6 @@ impl Trainer {
         let metrics = MetricsWriter::open(&run.metrics_path())?;
         let vec = Self::build_envs(config, run, &schedule, update)?;
         let rollouts = Rollouts::new(config, vec, &mut learner)?;
-        let resume_note = state.as_ref().filter(|s| s.rollout_in_flight).map(|_| {
-            format!(
-                "resuming at update {update}: the rollout that was being collected at the stop \
-                 (policy of update {}) is not in the checkpoint; collecting afresh",
-                update.saturating_sub(1)
-            )
-        });
         Ok(Trainer {
             total_updates: config.train.total_steps.div_ceil(ppo.batch_size() as u64),
             wall_offset_s: state.as_ref().map_or(0.0, |s| s.wall_s),
@@ -275,7 +252,6 @@ impl Trainer {
             history,
             metrics,
             session: Instant::now(),
-            resume_note,
             resumed_from,
             best: if resume {
                 resumed_best(run).or(state.as_ref().and_then(|s| s.best))
@@ -321,26 +297,9 @@ impl Trainer {
         Ok(vec)
     }
 
-    /// What a resumed run should tell the user (e.g. a discarded in-flight
-    /// rollout), once.
-    pub fn take_resume_note(&mut self) -> Option<String> {
-        self.resume_note.take()
-    }
-
     /// Where the wall time went so far (this session).
     pub fn timing(&self) -> TrainTiming {
         self.rollouts.timing()
-    }
-
-    /// Whether a rollout for the next update is already collected (overlap).
-    pub fn rollout_in_flight(&self) -> bool {
-        self.rollouts.in_flight()
-    }
-
-    /// Env steps collected but not trained on (in-flight rollouts dropped at
-    /// stage switches).
-    pub fn discarded_steps(&self) -> u64 {
-        self.rollouts.discarded_steps()
     }
 
     /// The checkpoint a resumed run continued from.
@@ -395,10 +354,9 @@ impl Trainer {
     pub fn run_update(&mut self) -> Result<MetricsRow> {
         let t0 = Instant::now();
         let progress = self.update as f64 / self.total_updates as f64;
-        let last = self.update + 1 >= self.total_updates;
         let c = self
             .rollouts
-            .collect_and_update(&mut self.learner, self.update, progress, last)?;
+            .collect_and_update(&mut self.learner, self.update, progress)?;
         let batch = self.config.ppo.batch_size() as u64;
         let before = self.step;
         self.step += batch;
@@ -492,7 +450,6 @@ impl Trainer {
             wall_s: self.history.last().map_or(self.wall_s(), |r| r.wall_s),
             eval_wall_s: self.yardstick.wall_s(),
             divergences: self.divergences(),
-            rollout_in_flight: self.rollouts.in_flight(),
             best: self.best,
         }
     }

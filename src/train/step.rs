@@ -1,77 +1,20 @@
-//! The one rollout step every collection mode takes: act on the envs'
+//! One step of a rollout as a worker takes it: act on its envs'
 //! observations, step the envs, note the episodes that ended and the value
-//! of each episode the time limit cut (its bootstrap), then hand the step to
-//! the learner ([`commit_step`]: reward scaling, the bootstrap, the buffer
-//! and the observation statistics).
-//!
-//! The synchronous path runs both halves back to back with the learner as
-//! the actor; the workers run [`step_envs`] with their policy snapshot on
-//! their own envs for the whole rollout, and the main thread then commits
-//! their steps in step order.
+//! of each episode the time limit cut (its bootstrap); and the same step as
+//! the main thread hands it to the learner ([`commit_step`]: reward
+//! scaling, the bootstrap, the buffer and the observation statistics).
 
-use crate::env::{Env, EnvChunk, EpisodeStats, StepInfo, VecEnv};
+use crate::env::{Env, EnvChunk, EpisodeStats, StepInfo};
 use crate::error::Result;
-use crate::ppo::{ActOutput, ActorSnapshot, Learner, RolloutBuffer};
-use rand_chacha::ChaCha8Rng;
+use crate::ppo::{ActionNoise, ActorSnapshot, Learner, RolloutBuffer};
 use std::time::Instant;
 
-/// What chooses the actions of a rollout.
-pub(crate) trait Acting {
-    /// Sampled actions (and what the buffer keeps of them) for `obs`.
-    fn act(&mut self, obs: &[f32]) -> Result<ActOutput>;
-    /// Critic values of `obs` (rows of raw observations).
-    fn values(&mut self, obs: &[f32]) -> Result<Vec<f32>>;
-}
-
-/// The learner itself acts (the synchronous path): its normalizer and its
-/// random generator, as they are at each step.
-impl Acting for Learner {
-    fn act(&mut self, obs: &[f32]) -> Result<ActOutput> {
-        Ok(Learner::act(self, obs, false)?)
-    }
-    fn values(&mut self, obs: &[f32]) -> Result<Vec<f32>> {
-        Ok(Learner::values(self, obs)?)
-    }
-}
-
-/// A worker's frozen copy of the policy with the worker's own sampling seed.
+/// A worker's frozen copy of the policy with its envs' sampling streams.
 pub(crate) struct SnapshotActor<'a> {
     /// The weights and statistics at the start of the rollout.
     pub snapshot: &'a ActorSnapshot,
-    /// The worker's random generator for this rollout.
-    pub rng: &'a mut ChaCha8Rng,
-}
-
-impl Acting for SnapshotActor<'_> {
-    fn act(&mut self, obs: &[f32]) -> Result<ActOutput> {
-        Ok(self.snapshot.act(obs, Some(self.rng))?)
-    }
-    fn values(&mut self, obs: &[f32]) -> Result<Vec<f32>> {
-        Ok(self.snapshot.values(obs)?)
-    }
-}
-
-/// Envs stepped together on one batch of actions.
-pub(crate) trait EnvBatch {
-    /// Current observations, one row per env.
-    fn obs(&self) -> &[f32];
-    /// The last observations of the episodes that ended in the last step.
-    fn final_obs(&self) -> &[f32];
-    /// Steps every env with its row of `actions` (resetting ended ones).
-    fn step(&mut self, actions: &[f32]) -> Result<&[StepInfo]>;
-}
-
-/// All envs, stepped in parallel by the VecEnv's threads.
-impl EnvBatch for VecEnv {
-    fn obs(&self) -> &[f32] {
-        VecEnv::obs(self)
-    }
-    fn final_obs(&self) -> &[f32] {
-        VecEnv::final_obs(self)
-    }
-    fn step(&mut self, actions: &[f32]) -> Result<&[StepInfo]> {
-        VecEnv::step(self, actions)
-    }
+    /// One stream per env of the worker, for this rollout.
+    pub noise: &'a mut ActionNoise,
 }
 
 /// One worker's chunk of envs, stepped one after the other on its thread.
@@ -82,13 +25,8 @@ pub(crate) struct ChunkBatch<'a, 'b> {
     pub infos: &'b mut [StepInfo],
 }
 
-impl EnvBatch for ChunkBatch<'_, '_> {
-    fn obs(&self) -> &[f32] {
-        self.chunk.obs
-    }
-    fn final_obs(&self) -> &[f32] {
-        self.chunk.final_obs
-    }
+impl ChunkBatch<'_, '_> {
+    /// Steps every env with its row of `actions` (resetting ended ones).
     fn step(&mut self, actions: &[f32]) -> Result<&[StepInfo]> {
         let c = &mut self.chunk;
         let n = c.envs.len();
@@ -145,13 +83,13 @@ impl StepRows {
 /// Acts on `envs` with `actor`, steps them and fills `rows`; the episodes
 /// that ended go to `episodes` (in env order). Returns the inference time, s.
 pub(crate) fn step_envs(
-    actor: &mut impl Acting,
-    envs: &mut impl EnvBatch,
+    actor: &mut SnapshotActor,
+    envs: &mut ChunkBatch,
     rows: &mut StepRows,
     episodes: &mut Vec<EpisodeStats>,
 ) -> Result<f64> {
     let ti = Instant::now();
-    let out = actor.act(envs.obs())?;
+    let out = actor.snapshot.act(envs.chunk.obs, Some(actor.noise))?;
     let mut inference_s = ti.elapsed().as_secs_f64();
     rows.norm_obs.copy_from_slice(&out.norm_obs);
     rows.actions.copy_from_slice(&out.actions);
@@ -172,14 +110,14 @@ pub(crate) fn step_envs(
         }
     }
     if !cut.is_empty() {
-        let final_obs = envs.final_obs();
+        let final_obs = &*envs.chunk.final_obs;
         let od = final_obs.len() / rows.dones.len().max(1);
         let cut_rows: Vec<f32> = cut
             .iter()
             .flat_map(|&i| final_obs[i * od..(i + 1) * od].iter().copied())
             .collect();
         let ti = Instant::now();
-        let v = actor.values(&cut_rows)?;
+        let v = actor.snapshot.values(&cut_rows)?;
         inference_s += ti.elapsed().as_secs_f64();
         for (&i, v) in cut.iter().zip(v) {
             rows.cut_values[i] = v;

@@ -1,23 +1,21 @@
 //! Rollouts collected by workers that each own a chunk of the envs and a
 //! frozen copy of the policy, taking [`step_envs`] for the whole rollout
-//! with no barrier between them (the synchronous path joins the env threads
-//! at every step and runs inference on the main thread in between).
+//! with no barrier between them (one env thread: one worker with every
+//! env).
 //!
-//! What each worker touches per step: its envs, its own snapshot and its
-//! own rows; per update: one copy of the weights and observation statistics
-//! into its snapshot. The main thread then commits the rollout in step
-//! order ([`assemble`]) through the learner's normalizers (observation
-//! statistics, reward scaling), so those follow the same sequence of
-//! updates as in the synchronous path, and a run is deterministic for a
-//! seed and thread count.
+//! What each worker touches per step: its envs, its own snapshot, its envs'
+//! sampling streams and its own rows; per update: one copy of the weights
+//! and observation statistics into its snapshot. The main thread then
+//! commits the rollout in step order ([`assemble`]) through the learner's
+//! normalizers (observation statistics, reward scaling), so a run is
+//! deterministic for a seed, and (every env sampling from its own streams)
+//! the same for any number of workers.
 
 use super::episodes::EpisodeTally;
 use super::step::{commit_step, step_envs, ChunkBatch, SnapshotActor, StepRows};
 use crate::env::{ChunkWorker, EnvChunk, EnvTiming, EpisodeStats, StepInfo};
 use crate::error::{Error, Result};
-use crate::ppo::{ActorSnapshot, Learner, RolloutBuffer};
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
+use crate::ppo::{ActionNoise, ActorSnapshot, Learner, RolloutBuffer};
 use std::time::Instant;
 
 /// Where one worker's time went, s, summed over rollouts.
@@ -33,7 +31,7 @@ pub struct WorkerTiming {
     /// which the wall-clock parts overstate when threads share a core.
     pub cpu_s: f64,
     /// Wall time of the collections it took part in; the part not spent
-    /// busy is waiting (for the slowest worker or for the learner).
+    /// busy is waiting (for the slowest worker).
     pub wall_s: f64,
 }
 
@@ -48,7 +46,9 @@ impl WorkerTiming {
 /// own envs.
 pub(crate) struct RolloutWorker {
     snapshot: ActorSnapshot,
-    rng: ChaCha8Rng,
+    /// The run's seed and the rollout being collected (the noise streams').
+    seed: u64,
+    rollout: u64,
     envs: usize,
     /// Step t's rows.
     steps: Vec<StepRows>,
@@ -59,55 +59,21 @@ pub(crate) struct RolloutWorker {
     infos: Vec<StepInfo>,
     last_values: Vec<f32>,
     /// Whether the previous step ended each env's episode (carried over
-    /// rollouts, as the synchronous path's `prev_dones`).
+    /// rollouts).
     episode_starts: Vec<bool>,
     episodes: Vec<EpisodeStats>,
     timing: WorkerTiming,
-    /// Run at the lowest priority (overlap: the learner runs meanwhile).
-    low_priority: bool,
-}
-
-thread_local! {
-    /// Whether this thread already runs at the lowest priority.
-    static YIELDS_TO_LEARNER: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-/// Puts the calling thread at the lowest CPU priority (once): with overlap
-/// the learner and the workers run at the same time, and the learner, one
-/// thread, is the critical path at low N, so it gets a core whenever it
-/// wants one while the workers take every cycle left. A refusal (no such
-/// right on this system) only costs speed, so it is ignored.
-fn yield_to_learner() {
-    YIELDS_TO_LEARNER.with(|done| {
-        if !done.get() {
-            let _ =
-                thread_priority::set_current_thread_priority(thread_priority::ThreadPriority::Min);
-            done.set(true);
-        }
-    });
-}
-
-/// The seed of worker `worker`'s action sampling in rollout `rollout`: a
-/// resumed run draws what an uninterrupted one would have.
-fn worker_rng(seed: u64, rollout: u64, worker: usize) -> ChaCha8Rng {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5EED_A11C_E000_0000);
-    rng.set_stream((rollout << 16) | worker as u64);
-    rng
 }
 
 impl RolloutWorker {
     /// A worker for `envs` envs, acting with a copy of `learner`.
-    pub(crate) fn new(
-        learner: &Learner,
-        envs: usize,
-        num_steps: usize,
-        low_priority: bool,
-    ) -> Result<Self> {
+    pub(crate) fn new(learner: &Learner, envs: usize, num_steps: usize) -> Result<Self> {
         let (od, ad) = (learner.obs_dim(), learner.act_dim());
         let blank = StepInfo::default();
         Ok(RolloutWorker {
             snapshot: ActorSnapshot::of(learner, 0)?,
-            rng: worker_rng(0, 0, 0),
+            seed: 0,
+            rollout: 0,
             envs,
             steps: vec![StepRows::new(envs, od, ad); num_steps],
             next_obs: vec![vec![0.0; envs * od]; num_steps],
@@ -117,21 +83,14 @@ impl RolloutWorker {
             episode_starts: vec![true; envs],
             episodes: Vec::new(),
             timing: WorkerTiming::default(),
-            low_priority,
         })
     }
 
-    /// Prepares rollout `rollout`: the learner's current weights and
-    /// statistics, and the sampling seed of this rollout and worker.
-    pub(crate) fn begin(
-        &mut self,
-        learner: &Learner,
-        seed: u64,
-        rollout: u64,
-        worker: usize,
-    ) -> Result<()> {
+    /// Prepares rollout `rollout` of a run seeded `seed`: the learner's
+    /// current weights and statistics.
+    pub(crate) fn begin(&mut self, learner: &Learner, seed: u64, rollout: u64) -> Result<()> {
         self.snapshot.refresh(learner, rollout)?;
-        self.rng = worker_rng(seed, rollout, worker);
+        (self.seed, self.rollout) = (seed, rollout);
         Ok(())
     }
 
@@ -146,9 +105,6 @@ impl RolloutWorker {
     }
 
     fn collect(&mut self, chunk: EnvChunk<'_>) -> Result<()> {
-        if self.low_priority {
-            yield_to_learner();
-        }
         let start = Instant::now();
         let cpu = cpu_time::ThreadTime::now();
         let n = self.envs;
@@ -160,9 +116,11 @@ impl RolloutWorker {
         }
         self.episodes.clear();
         let mut inference_s = 0.0;
+        let first = chunk.first_env;
+        let mut noise = ActionNoise::for_rollout(self.seed, self.rollout, first..first + n);
         let mut actor = SnapshotActor {
             snapshot: &self.snapshot,
-            rng: &mut self.rng,
+            noise: &mut noise,
         };
         let mut batch = ChunkBatch {
             chunk,
