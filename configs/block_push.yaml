@@ -24,6 +24,9 @@ physics:
                                  # + c dt stiffness; vanishes as dt -> 0); the auto table assumes 0.3
   resting_solver: pgs            # solver while the arm touches nothing (the block resting alone: PGS
                                  # in a few sweeps, not Newton's nv x nv factorization); null = solver
+  fold_damping: false            # fold the hinge damping into the mass matrix the contacts are solved
+                                 # with (Euler's implicit damping in the contact law too); false:
+                                 # mj_step's order (the table was measured so); no effect without contacts
 
 # How the arm collides (pushing's block; reaching has collisions off).
 contact:

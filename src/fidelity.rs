@@ -9,7 +9,13 @@
 //! The reference is the candidate's scene stepped at [`REFERENCE_DT_S`] with
 //! Euler, no spring-midpoint correction and MuJoCo's most accurate solver
 //! settings (Newton, 100 iterations, tolerance 1e-8): a cheaper solver or a
-//! larger step is judged against the same physics.
+//! larger step is judged against the same physics. It keeps the config's
+//! `physics.fold_damping` (how Euler's implicit damping meets the contacts,
+//! a scheme rather than a correction): under contact mj_step's order is not
+//! converged at 0.1 ms at high N, the folded one is (the obstacle at N=20:
+//! mj_step's order at 0.1 / 0.05 / 0.025 ms lies 0.66 / 0.38 / 0.19 mm from
+//! the folded 0.1 ms, halving with the step, while folded 0.1 and 0.02 ms
+//! agree within 0.012 mm): both tend to one limit, the folded one faster.
 //!
 //! **Arm** (every task): the 20 backbone points after every action step of
 //! [`DEFAULT_SEEDS`] seeded episodes of rate-limited random actions (a new

@@ -49,3 +49,40 @@ fn the_folded_step_is_mj_step_on_reaching_and_off_on_pushing() {
     let push = EnvModel::build(&Config::default_for(TaskKind::BlockPush), 5).unwrap();
     assert!(!push.model.folded_euler(), "contacts need mj_step's path");
 }
+
+#[test]
+fn the_obstacle_folds_its_damping_into_the_contact_solve_and_pushing_does_not() {
+    // Under contact folding is a choice (`physics.fold_damping`): the
+    // obstacle's default, not pushing's, whose step table was measured with
+    // mj_step's order; off, the obstacle steps exactly as mj_step.
+    let obstacle = Config::default_for(TaskKind::PlanarReachObstacle);
+    let folded = EnvModel::build(&obstacle, 5).unwrap();
+    assert!(folded.model.folded_euler() && !folded.model.steps_exactly());
+    let mut plain = obstacle.clone();
+    plain.physics.fold_damping = false;
+    plain.physics.physics_dt_s = complexity_curriculum::config::Auto::Fixed(0.01 / 3.0);
+    let plain = EnvModel::build(&plain, 5).unwrap();
+    assert!(!plain.model.folded_euler() && plain.model.steps_exactly());
+    let push = EnvModel::build(&Config::default_for(TaskKind::BlockPush), 5).unwrap();
+    assert!(!push.model.folded_euler());
+    // The same physics as the step shrinks: pressed into the obstacle by the
+    // base actuator for 0.3 s, the two orders part by under 0.1 mm at
+    // 0.1 ms (the folded order is a scheme, not another contact).
+    let mut fine = obstacle.clone();
+    fine.physics.physics_dt_s = complexity_curriculum::config::Auto::Fixed(1e-4);
+    fine.physics.spring_midpoint = 0.0;
+    let mut fine_plain = fine.clone();
+    fine_plain.physics.fold_damping = false;
+    let tip = |c: &Config| {
+        let m = EnvModel::build(c, 5).unwrap();
+        let mut d = Data::new(m.model.clone()).unwrap();
+        m.settled.restore(&mut d);
+        d.ctrl_mut()[m.ctrl_index[0]] = 0.3 * m.max_torque_n_m;
+        d.step_n(3000).unwrap();
+        d.forward().unwrap();
+        d.site_xpos(m.tip_site)
+    };
+    let (a, b) = (tip(&fine), tip(&fine_plain));
+    let gap_mm = (0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt() * 1e3;
+    assert!(gap_mm < 0.1, "{gap_mm} mm");
+}

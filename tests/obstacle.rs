@@ -17,13 +17,15 @@ const OBSTACLE_RADIUS_M: f64 = 0.01;
 const ARM_RADIUS_M: f64 = 0.005;
 /// How far the arm may sink into the obstacle while sweeping into it, m.
 /// The contact is soft (the skin's solref 0.02 s, solimp 0.9-0.95 over 1
-/// mm, pushing's defaults): its depth grows with the force behind it.
-/// Measured for the sweep below (40 % of full torque after 1 s): deepest
-/// 2.5 / 3.6 / 4.0 mm at N = 2 / 5 / 10.
-const MAX_PENETRATION_M: f64 = 0.0045;
+/// mm, pushing's defaults) and the step folds the arm's damping into the
+/// contact solve (`physics.fold_damping`). Measured for the sweep below
+/// (40 % of full torque after 1 s): deepest 0.08 / 0.11 / 0.12 mm at N = 2 /
+/// 5 / 10 (mj_step's order, which let the contacts chatter: 2.5 / 3.6 /
+/// 4.0 mm).
+const MAX_PENETRATION_M: f64 = 0.0003;
 /// How far it may sink once pressed against it at the end of the sweep, m
-/// (measured 1.3 / 0.9 / 0.8 mm).
-const MAX_PRESSED_PENETRATION_M: f64 = 0.0015;
+/// (measured 0.08 / 0.10 / 0.11 mm).
+const MAX_PRESSED_PENETRATION_M: f64 = 0.0003;
 
 fn model(task: TaskKind, n: usize, noise: f64) -> Arc<EnvModel> {
     let mut c = Config::default_for(task);
@@ -84,11 +86,27 @@ fn the_obstacle_is_where_somogyms_benchmark_puts_it_every_episode() {
     let [radius, half_length, _] = m.model.geom_size(g);
     assert!((radius - 0.01).abs() < 1e-12 && (half_length - 0.015).abs() < 1e-12);
     assert_eq!(m.model.geom_friction(g)[0], 0.25);
-    assert_eq!(
-        m.model.geom_friction(m.model.geom("skin0").unwrap())[0],
-        0.25,
-        "the skin's friction is the contact's"
-    );
+    // The skin touches it through explicit pairs, one per sphere, each
+    // with the contact's friction (MuJoCo orders pairs and their geoms by
+    // body).
+    let pairs = m.model.contact_pairs();
+    let mut skins: Vec<_> = pairs
+        .iter()
+        .map(|(geoms, friction)| {
+            assert_eq!(*friction, 0.25, "{geoms:?}");
+            assert!(geoms.contains(&g), "{geoms:?}");
+            if geoms[0] == g {
+                geoms[1]
+            } else {
+                geoms[0]
+            }
+        })
+        .collect();
+    skins.sort_by_key(|s| s.index());
+    let spheres: Vec<_> = (0..m.config.contact.skin_spheres)
+        .map(|k| m.model.geom(&format!("skin{k}")).unwrap())
+        .collect();
+    assert_eq!(skins, spheres);
     for episode in 0..30 {
         env.reset(&mut obs).unwrap();
         for k in 0..10 {

@@ -139,7 +139,10 @@ const LEGACY_SECTIONS: [(&str, &str); 1] = [("contact", "{skin_spheres: 0, timec
 
 /// Fields added to an existing section since, with the value a run folder
 /// that lacks them trained with (section, field, value).
-const LEGACY_FIELDS: [(&str, &str, &str); 1] = [("physics", "resting_solver", "null")];
+const LEGACY_FIELDS: [(&str, &str, &str); 2] = [
+    ("physics", "resting_solver", "null"),
+    ("physics", "fold_damping", "false"),
+];
 
 /// Fills the sections a run folder's `config.yaml` predates with the values
 /// that run was trained with.

@@ -66,6 +66,14 @@ pub struct PhysicsConfig {
     /// null = `solver` always. Both solve to `solver_tolerance`. A run
     /// folder from before this field trained with `solver` always.
     pub resting_solver: Option<Solver>,
+    /// Fold the hinge damping into the mass matrix the constraint solver
+    /// works with, also under contact (`mujoco::StepOptions::fold_contacts`):
+    /// Euler's implicit damping applied to the soft-contact law too. false:
+    /// mj_step's order, which solves the contacts for the undamped arm and
+    /// damps afterwards. No effect on a scene without contacts (its step
+    /// always folds: mj_step exactly there). A run folder from before this
+    /// field trained with false.
+    pub fold_damping: bool,
 }
 
 /// How the arm collides with what a scene gives it to touch (pushing's

@@ -36,8 +36,8 @@ impl Config {
     fn check_auto_step_is_measured(&self) -> Result<(), ConfigError> {
         let defaults = embedded_unvalidated(self.task);
         let measured_for = format!(
-            "the default arm, env.torque_rate_per_s <= {} and physics.spring_midpoint {}",
-            defaults.env.torque_rate_per_s, defaults.physics.spring_midpoint
+            "the default arm, env.torque_rate_per_s <= {}, physics.spring_midpoint {} and physics.fold_damping {}",
+            defaults.env.torque_rate_per_s, defaults.physics.spring_midpoint, defaults.physics.fold_damping
         );
         let differs = |field: &str, value: String| ConfigError::AutoNotMeasured {
             field: field.into(),
@@ -54,6 +54,12 @@ impl Config {
             return Err(differs(
                 "physics.spring_midpoint",
                 self.physics.spring_midpoint.to_string(),
+            ));
+        }
+        if self.physics.fold_damping != defaults.physics.fold_damping {
+            return Err(differs(
+                "physics.fold_damping",
+                self.physics.fold_damping.to_string(),
             ));
         }
         if self.arm != defaults.arm {

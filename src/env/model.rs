@@ -118,7 +118,10 @@ impl EnvModel {
                 (Some(solver), Ok(floor)) => Some((floor, solver)),
                 _ => None,
             };
-            model.set_step_options(StepOptions { resting })?;
+            model.set_step_options(StepOptions {
+                resting,
+                fold_contacts: p.fold_damping,
+            })?;
         }
         let model = Arc::new(model);
         let disc = config.arm.discretize(segments)?;

@@ -65,7 +65,8 @@ pub(super) enum StepPlan {
     MjStep,
     /// The shim's Euler step.
     Written {
-        /// Damping folded into the mass matrix (only where it is exact).
+        /// Damping folded into the mass matrix (always where it is exact;
+        /// under contact when asked).
         fold: bool,
         /// The solver twin and the resting geom, when set.
         free: Option<(NonNull<ffi::mjModel>, GeomId)>,
@@ -76,21 +77,27 @@ pub(super) enum StepPlan {
 
 /// Options of the Euler step [`super::Data::step`] takes (see `shim.c`,
 /// `ccmj_euler_step`).
-///
-/// Not an option: folding the damping into the mass matrix where the scene
-/// has contacts. It saves mj_Euler's second factorization (12 % of a
-/// pushing step under contact), but the constraint solver then sees the
-/// damped arm as heavier while the contacts' regularization (from the
-/// undamped mass) stays, so the contact turns softer: a trained pushing
-/// policy made twice the contacts (14.2 against 7.2 per step at N=10,
-/// `bench-env --profile --run`). It folds only where nothing can touch,
-/// where it is mj_step exactly.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct StepOptions {
     /// While every contact touches this geom (a floor only a block rests
     /// on: the arm touches nothing), solve the constraints with this solver
     /// instead of the model's.
     pub resting: Option<(GeomId, super::Solver)>,
+    /// Fold the joint damping into the mass matrix also where the scene has
+    /// contacts (where it has none the step always folds: it is mj_step
+    /// exactly there). The constraint solver then sees the arm as Euler
+    /// moves it, M + h damping, under MuJoCo's own contact regularization
+    /// (from the undamped mass at qpos0): Euler's implicit damping applied
+    /// to the soft-contact law as well. mj_step's order solves the contacts
+    /// for the undamped arm and damps the result afterwards, which at the
+    /// arm's damping over its small inertias makes contacts chatter: on the
+    /// obstacle at N=5 and 10/3 ms, 6.25 mm off the 0.1 ms path, folded
+    /// 0.3 mm at 5 ms (`fidelity`). The same physics as h -> 0, but not
+    /// mj_step bit for bit; one factorization fewer. Off for pushing, whose
+    /// step table was measured with mj_step's order (folded, a trained
+    /// pushing policy made 14.2 contacts per step against 7.2 at N=10,
+    /// `bench-env --profile --run`; not judged since).
+    pub fold_contacts: bool,
 }
 
 // SAFETY: see the type's documentation: the model (and its solver twin) is
@@ -185,7 +192,8 @@ impl Model {
     /// factorization instead of mj_step's two, `shim.c`): on a scene that
     /// can create no constraint (collisions off, no limits, equalities,
     /// friction loss, activations or sensors) and integrates with Euler,
-    /// where it is mj_step exactly.
+    /// where it is mj_step exactly, and under contact when
+    /// [`StepOptions::fold_contacts`] asks.
     pub fn folded_euler(&self) -> bool {
         matches!(self.step, StepPlan::Written { fold: true, .. })
     }
@@ -215,7 +223,7 @@ impl Model {
                 ffi::ccmj_folded_euler_eligible(m) == 1,
             )
         };
-        if !eligible && opts.resting.is_some() {
+        if !eligible && (opts.resting.is_some() || opts.fold_contacts) {
             return Err(MjError::Invalid(
                 "step options need Euler without activations, sensors or callbacks".into(),
             ));
@@ -246,15 +254,14 @@ impl Model {
             }
             None => None,
         };
-        let exact = free.is_none();
-        let new = if !folded && free.is_none() {
+        // Folding where nothing can touch is mj_step exactly; under contact
+        // it is not.
+        let fold = folded || opts.fold_contacts;
+        let exact = free.is_none() && fold == folded;
+        let new = if !fold && free.is_none() {
             StepPlan::MjStep
         } else {
-            StepPlan::Written {
-                fold: folded,
-                free,
-                exact,
-            }
+            StepPlan::Written { fold, free, exact }
         };
         let old = std::mem::replace(&mut self.step, new);
         if let StepPlan::Written {
@@ -371,6 +378,23 @@ impl Model {
     pub fn body_invweight0(&self, body: BodyId) -> [f64; 2] {
         let all = raw_slice(self.raw().body_invweight0, 2 * self.nbody());
         [all[2 * body.0], all[2 * body.0 + 1]]
+    }
+    /// The predefined contact pairs (`<contact><pair>`): each pair's two
+    /// geoms and its sliding friction (what the contact uses, whatever the
+    /// geoms' own friction).
+    pub fn contact_pairs(&self) -> Vec<([GeomId; 2], f64)> {
+        let n = usize::try_from(self.raw().npair).unwrap_or(0);
+        let g1 = raw_slice(self.raw().pair_geom1, n);
+        let g2 = raw_slice(self.raw().pair_geom2, n);
+        let friction = raw_slice(self.raw().pair_friction, 5 * n);
+        (0..n)
+            .map(|i| {
+                (
+                    [GeomId(g1[i] as usize), GeomId(g2[i] as usize)],
+                    friction[5 * i],
+                )
+            })
+            .collect()
     }
     /// Control range of an actuator, if limited.
     pub fn actuator_ctrlrange(&self, act: ActuatorId) -> Option<(f64, f64)> {

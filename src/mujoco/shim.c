@@ -169,9 +169,12 @@ static int ccmj_only_resting_contacts(const mjData* d, int resting) {
 //   so mj_fwdAcceleration's solve yields Euler's implicit qacc directly and
 //   the step needs one factorization where mj_step makes two (mj_forward's
 //   of M, mj_Euler's of M + h diag(damping)). On a scene without
-//   constraints this is mj_step exactly (the Rust side folds only there:
-//   with contacts the solver would see a heavier arm under the same
-//   regularization, a softer contact).
+//   constraints this is mj_step exactly. With contacts the constraint
+//   solver then works with the damped arm's M + h diag(damping) while the
+//   contacts' regularization stays MuJoCo's (from body_invweight0, the
+//   undamped mass at qpos0): the implicit damping applied to the soft
+//   contact law too, where mj_step solves the contacts for M and damps the
+//   result afterwards (the Rust side's StepOptions::fold_contacts).
 // - free_m (may be NULL): while every contact is a resting one on geom
 //   `resting`, the constraints are solved with free_m, the same model with
 //   another solver (PGS: the block's resting contacts alone converge in a

@@ -34,7 +34,7 @@ int ccmj_euler_step_eligible(const mjModel* m);
 // mj_step exactly too.
 int ccmj_folded_euler_eligible(const mjModel* m);
 // n Euler steps as mj_step takes them, optionally with the damping folded
-// into M (fold) and another solver (free_m's) while every contact touches
+// into M (fold; mj_step exactly only where nothing can touch) and another solver (free_m's) while every contact touches
 // geom `resting`; see shim.c.
 int ccmj_euler_step_n(const mjModel* m, const mjModel* free_m, int resting, int fold, mjData* d,
                       int n);
