@@ -30,14 +30,27 @@
 //! even at 1 ms, seed 1: 0.05 mm), so its error measures sensitivity to
 //! initial conditions, not the step. Contact is judged by the block.
 //!
-//! **Obstacle** (reaching around it): the fixed cylinder touches the rest
-//! arm, so no seed is skipped; with nothing free to tumble, the arm's path
-//! in contact is as smooth in dt as the free arm's. Contact is judged by the
-//! arm itself: the two scripted pushes below, toward +lateral where the
+//! **Obstacle** (reaching around it): the fixed obstacle touches the rest
+//! arm, so no seed is skipped for touching it. Contact is judged by the arm
+//! itself: the two scripted pushes below, toward +lateral where the
 //! obstacle is (the whole arm sweeping into it, and the base actuator
 //! alone), are judged with the random episodes under the same backbone
-//! tolerances. Action noise is off in every judged run (both runs would
-//! draw the same noise; off, the scripted sweeps are exactly the script).
+//! tolerances. An arm in contact can also take a discrete turn (which side
+//! of the obstacle it passes, whether it presses into it at all: the
+//! episode's [`outcome::Outcome`]), which a backbone RMS would mix with the
+//! step's error. So every episode is classified, on
+//! [`OUTCOME_SEEDS_PER_SEED`] times the judged seeds and the two sweeps;
+//! the episodes whose outcome differs from the reference's are set apart,
+//! and the bounds hold on the first judged-seeds random episodes whose
+//! outcome agrees and the agreeing sweeps. A step is faithful when besides
+//! the share of differing outcomes is no larger than the reference's own
+//! under a 1e-3 action perturbation (the floor, as the contact report's
+//! floor row). Measured: no judged step changes an outcome at any N, nor
+//! does the perturbation: the obstacle's earlier failures (1.10 / 6.25 mm
+//! at 10/3 ms, N=5) were contacts chattering under mj_step's order, not a
+//! path gone round the other side (`physics.fold_damping`). Action noise is
+//! off in every judged run (both runs would draw the same noise; off, the
+//! scripted sweeps are exactly the script).
 //!
 //! **Block** (pushing): the block centre under two scripted pushes (the whole
 //! arm sweeping into it, and the base actuator alone), over the steps until
@@ -65,7 +78,9 @@ use crate::env::{Env, EnvModel};
 use crate::error::Result;
 use crate::mujoco::Integrator;
 use crate::mujoco::{Jacobian, Solver};
+use crate::task::planar_reach_obstacle::OBSTACLE_CENTRE_M;
 use crate::task::TaskKind;
+use outcome::{Outcome, OutcomeReport, Tracker};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -92,6 +107,9 @@ pub const SWEEP_STEPS_S: [f64; 7] = [0.01, 0.005, 0.01 / 3.0, 0.0025, 0.002, 0.0
 const TOUCH_M: f64 = 1e-5;
 /// Pushing: at most this many seeds are tried per seed wanted.
 const SEED_TRIES: usize = 6;
+/// Around the obstacle: random episodes classified by their outcome per
+/// judged seed (12 for the usual 3), besides the two sweeps.
+pub const OUTCOME_SEEDS_PER_SEED: usize = 4;
 
 /// Errors of one setting against the reference.
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -105,7 +123,8 @@ pub struct FidelityReport {
     /// Integrator.
     pub integrator: String,
     /// The random-action seeds the arm was judged on (reaching around the
-    /// obstacle: and the two scripted sweeps into it).
+    /// obstacle: the first ones whose outcome agrees with the reference's,
+    /// and the two scripted sweeps into it unless theirs differs).
     pub seeds: Vec<u64>,
     /// Pushing: seeds skipped because the reference arm moved the block.
     pub skipped_seeds: Vec<u64>,
@@ -123,9 +142,13 @@ pub struct FidelityReport {
     /// Pushing: the smallest distance the reference block travelled within
     /// the compared steps of a push, mm (the scale of the block errors).
     pub block_travel_mm: Option<f64>,
+    /// Reaching around the obstacle: how the episodes' discrete outcomes
+    /// compare with the reference's, and the reference's own floor.
+    pub outcome: Option<OutcomeReport>,
     /// The candidate diverged (MuJoCo reset the state) during an episode.
     pub diverged: bool,
-    /// Whether all errors are within their tolerances and nothing diverged.
+    /// Whether all errors are within their tolerances, no more outcomes
+    /// differ than the floor's, and nothing diverged.
     pub faithful: bool,
 }
 
@@ -155,6 +178,8 @@ struct Path {
     backbone: Vec<[f64; 2]>,
     block: Vec<[f64; 2]>,
     tilt_rad: Vec<f64>,
+    /// Around the obstacle: the episode's outcome.
+    outcome: Option<Outcome>,
     diverged: bool,
 }
 
@@ -170,11 +195,21 @@ impl Path {
 
 /// Runs `actions` from the settled state. With `stop_on_touch`, stops as
 /// soon as the block has moved (the episode will be skipped anyway).
-fn run_path(model: &Arc<EnvModel>, actions: &[[f32; 4]], stop_on_touch: bool) -> Result<Path> {
+fn run_path<A: AsRef<[f32]>>(
+    model: &Arc<EnvModel>,
+    actions: &[A],
+    stop_on_touch: bool,
+) -> Result<Path> {
     let mut env = Env::new(model.clone(), 0, 0)?;
     let mut obs = vec![0.0f32; model.obs_dim()];
-    let mut fin = obs.clone();
     env.reset(&mut obs)?;
+    let mut tracker = match model.task_kind() {
+        TaskKind::PlanarReachObstacle => Some(Tracker::new(
+            model.model.geom("obstacle")?,
+            OBSTACLE_CENTRE_M,
+        )),
+        _ => None,
+    };
     let block_range = model.task.layout().range("block_pos_m");
     let block_qpos = match block_range {
         Some(_) => Some(model.model.jnt_qposadr(model.model.joint("block")?)),
@@ -184,15 +219,26 @@ fn run_path(model: &Arc<EnvModel>, actions: &[[f32; 4]], stop_on_touch: bool) ->
         backbone: Vec::with_capacity(actions.len() * 20),
         block: Vec::new(),
         tilt_rad: Vec::new(),
+        outcome: None,
         diverged: false,
     };
     let start = block_range
         .as_ref()
         .map(|r| [f64::from(obs[r.start]), f64::from(obs[r.start + 1])]);
     for a in actions {
-        let info = env.step(a, &mut obs, &mut fin)?;
+        let info = env.step_held_watched(a.as_ref(), &mut obs, |d| {
+            if let Some(t) = tracker.as_mut() {
+                t.watch(d);
+            }
+        });
+        if info.done() {
+            env.reset(&mut obs)?;
+        }
         path.diverged |= info.diverged;
         path.backbone.extend_from_slice(env.backbone_pos_m());
+        if let Some(t) = tracker.as_mut() {
+            t.end_step(env.backbone_pos_m());
+        }
         if let (Some(r), Some(q)) = (&block_range, block_qpos) {
             let b = [f64::from(obs[r.start]), f64::from(obs[r.start + 1])];
             path.block.push(b);
@@ -206,6 +252,7 @@ fn run_path(model: &Arc<EnvModel>, actions: &[[f32; 4]], stop_on_touch: bool) ->
         }
     }
     path.diverged |= env.divergences() > 0;
+    path.outcome = tracker.map(|t| t.outcome().clone());
     Ok(path)
 }
 
@@ -253,18 +300,37 @@ struct PushRef {
 }
 
 /// A reference episode (random actions, or a scripted sweep into the
-/// obstacle): its actions and backbone path.
-type Episode = (Vec<[f32; 4]>, Vec<[f64; 2]>);
+/// obstacle): its actions, backbone path and (around the obstacle) outcome.
+struct Episode {
+    /// `seed 4` or `sweep 0`.
+    label: String,
+    /// The random-action seed; None for a scripted sweep.
+    seed: Option<u64>,
+    actions: Vec<[f32; 4]>,
+    backbone: Vec<[f64; 2]>,
+    outcome: Option<Outcome>,
+}
+
+/// The reference's own outcomes under perturbed actions (the floor).
+struct Floor {
+    /// Share of the episodes whose outcome the perturbation changed.
+    share: f64,
+    /// Those episodes (`label: reference -> perturbed`).
+    differing: Vec<String>,
+}
 
 /// The reference paths of one task and N, computed once and reused for
 /// every candidate setting.
 pub struct Reference {
     config: Config,
     segments: usize,
+    /// Random-action seeds judged per candidate.
+    judged: usize,
     seeds: Vec<u64>,
     skipped: Vec<u64>,
     episodes: Vec<Episode>,
     pushes: Vec<PushRef>,
+    floor: Option<Floor>,
 }
 
 impl Reference {
@@ -274,48 +340,62 @@ impl Reference {
     pub fn new(config: &Config, segments: usize, first_seed: u64, seeds: usize) -> Result<Self> {
         let base = with_physics(config, REFERENCE_DT_S, Integrator::Euler);
         base.validate()?;
-        Self::stepped(
-            config,
-            &reference_config(config),
-            segments,
-            first_seed,
-            seeds,
-        )
+        let model = EnvModel::build(&reference_config(config), segments)?;
+        Self::stepped(config, &model, first_seed, seeds, true)
     }
 
-    /// The same paths stepped in `scene` (the reference's physics, or
-    /// another N's own for `across_n`).
+    /// The same paths stepped on `model` (the reference's physics, another
+    /// N's own for `across_n`, or an edited scene). With `outcomes`, around
+    /// the obstacle, classifies [`OUTCOME_SEEDS_PER_SEED`] times `seeds`
+    /// random episodes and the reference's floor; without, only `seeds`.
     fn stepped(
         config: &Config,
-        scene: &Config,
-        segments: usize,
+        model: &Arc<EnvModel>,
         first_seed: u64,
         seeds: usize,
+        outcomes: bool,
     ) -> Result<Self> {
-        let model = EnvModel::build(scene, segments)?;
         let steps = config.env.episode_steps;
         let pushing = config.task == TaskKind::BlockPush;
+        let classify = outcomes && config.task == TaskKind::PlanarReachObstacle;
         let mut r = Reference {
             config: config.clone(),
-            segments,
+            segments: model.segments,
+            judged: seeds,
             seeds: Vec::new(),
             skipped: Vec::new(),
             episodes: Vec::new(),
             pushes: Vec::new(),
+            floor: None,
         };
-        let tries = if pushing { seeds * SEED_TRIES } else { seeds };
+        let (tries, wanted) = if pushing {
+            (seeds * SEED_TRIES, seeds)
+        } else if classify {
+            (
+                seeds * OUTCOME_SEEDS_PER_SEED,
+                seeds * OUTCOME_SEEDS_PER_SEED,
+            )
+        } else {
+            (seeds, seeds)
+        };
         for seed in (first_seed..).take(tries) {
-            if r.seeds.len() == seeds {
+            if r.seeds.len() == wanted {
                 break;
             }
             let actions = random_actions(seed, steps);
-            let path = run_path(&model, &actions, pushing)?;
+            let path = run_path(model, &actions, pushing)?;
             if pushing && path.block_moved() {
                 r.skipped.push(seed);
                 continue;
             }
             r.seeds.push(seed);
-            r.episodes.push((actions, path.backbone));
+            r.episodes.push(Episode {
+                label: format!("seed {seed}"),
+                seed: Some(seed),
+                actions,
+                backbone: path.backbone,
+                outcome: path.outcome,
+            });
         }
         if r.seeds.is_empty() {
             return Err(crate::Error::Usage(format!(
@@ -324,16 +404,25 @@ impl Reference {
             )));
         }
         if config.task == TaskKind::PlanarReachObstacle {
-            for push in PUSHES {
+            for (k, push) in PUSHES.into_iter().enumerate() {
                 let actions = vec![push; steps];
-                let path = run_path(&model, &actions, false)?;
-                r.episodes.push((actions, path.backbone));
+                let path = run_path(model, &actions, false)?;
+                r.episodes.push(Episode {
+                    label: format!("sweep {k}"),
+                    seed: None,
+                    actions,
+                    backbone: path.backbone,
+                    outcome: path.outcome,
+                });
             }
+        }
+        if classify {
+            r.floor = Some(r.floor(model, first_seed)?);
         }
         if pushing {
             for push in PUSHES {
                 let actions = vec![push; steps];
-                let path = run_path(&model, &actions, false)?;
+                let path = run_path(model, &actions, false)?;
                 let window = path
                     .tilt_rad
                     .iter()
@@ -349,9 +438,48 @@ impl Reference {
         Ok(r)
     }
 
-    /// The seeds the arm is judged on.
+    /// The reference's own outcomes with every action perturbed by
+    /// [`contact_report::FLOOR_PERTURBATION`] (seeded per episode from
+    /// `first_seed`): how often a change far below any step's error turns
+    /// an episode another way.
+    fn floor(&self, model: &Arc<EnvModel>, first_seed: u64) -> Result<Floor> {
+        let mut perturbed = Vec::with_capacity(self.episodes.len());
+        for (e, ep) in self.episodes.iter().enumerate() {
+            let actions =
+                contact_report::perturbed_actions(&ep.actions, first_seed ^ ((e as u64) << 20));
+            perturbed.push(
+                run_path(model, &actions, false)?
+                    .outcome
+                    .unwrap_or_default(),
+            );
+        }
+        let (labels, reference) = self.labelled_outcomes();
+        let differing = outcome::differences(&labels, &reference, &perturbed);
+        Ok(Floor {
+            share: differing.len() as f64 / labels.len().max(1) as f64,
+            differing,
+        })
+    }
+
+    fn labelled_outcomes(&self) -> (Vec<String>, Vec<Outcome>) {
+        self.episodes
+            .iter()
+            .map(|e| (e.label.clone(), e.outcome.clone().unwrap_or_default()))
+            .unzip()
+    }
+
+    /// The seeds the arm is judged on (around the obstacle: every seed
+    /// whose outcome is classified).
     pub fn seeds(&self) -> &[u64] {
         &self.seeds
+    }
+
+    /// A reference stepped on a given scene at the config's own physics
+    /// (an edited scene's paths, to judge another scene against:
+    /// [`Reference::judge_model`]), with the random episodes of `seeds`
+    /// seeds from 0 and, around the obstacle, their outcomes and floor.
+    pub fn of_model(config: &Config, model: &Arc<EnvModel>, seeds: usize) -> Result<Self> {
+        Self::stepped(config, model, 0, seeds, true)
     }
 
     /// Judges `config`'s scene (its solver options and correction) at step
@@ -371,17 +499,57 @@ impl Reference {
         let candidate = with_physics(config, dt_s, integrator);
         candidate.validate()?;
         let model = EnvModel::build(&candidate, self.segments)?;
-        let (mut rms, mut max, mut diverged) = (0.0f64, 0.0f64, false);
-        for (actions, reference) in &self.episodes {
-            let run = run_path(&model, actions, false)?;
+        self.judge_model(&model)
+    }
+
+    /// Judges the episodes stepped on `model` (same task, arm and N as
+    /// the reference; its scene and physics are what is judged) against
+    /// this reference.
+    pub fn judge_model(&self, model: &Arc<EnvModel>) -> Result<FidelityReport> {
+        let mut diverged = false;
+        let mut runs = Vec::with_capacity(self.episodes.len());
+        for ep in &self.episodes {
+            let run = run_path(model, &ep.actions, false)?;
             diverged |= run.diverged;
-            let (r, m) = errors_mm(&run.backbone, reference);
+            runs.push(run);
+        }
+        let outcome = self.floor.as_ref().map(|floor| {
+            let (labels, reference) = self.labelled_outcomes();
+            let candidate: Vec<Outcome> = runs
+                .iter()
+                .map(|r| r.outcome.clone().unwrap_or_default())
+                .collect();
+            let differing = outcome::differences(&labels, &reference, &candidate);
+            OutcomeReport {
+                episodes: labels.len(),
+                reference: outcome::counts(&reference),
+                differs_share: differing.len() as f64 / labels.len().max(1) as f64,
+                floor_share: floor.share,
+                differing,
+                floor_differing: floor.differing.clone(),
+            }
+        });
+        // The episodes the bounds hold on: every one, or around the
+        // obstacle the first judged-seeds random ones whose outcome agrees
+        // and the agreeing sweeps.
+        let mut seeds = Vec::new();
+        let (mut rms, mut max) = (0.0f64, 0.0f64);
+        for (ep, run) in self.episodes.iter().zip(&runs) {
+            if self.floor.is_some() {
+                let agrees = ep.outcome == run.outcome;
+                let wanted = ep.seed.is_none() || seeds.len() < self.judged;
+                if !(agrees && wanted) {
+                    continue;
+                }
+            }
+            seeds.extend(ep.seed);
+            let (r, m) = errors_mm(&run.backbone, &ep.backbone);
             rms = rms.max(r);
             max = max.max(m);
         }
         let (mut block_rms, mut block_max, mut travel) = (None, None, None);
         for push in &self.pushes {
-            let run = run_path(&model, &push.actions, false)?;
+            let run = run_path(model, &push.actions, false)?;
             diverged |= run.diverged;
             let w = push.window.min(run.block.len());
             let (r, m) = errors_mm(&run.block[..w], &push.block[..w]);
@@ -396,20 +564,23 @@ impl Reference {
         let arm_ok = rms <= MAX_RMS_MM && max <= MAX_ERROR_MM;
         let block_ok = block_rms.is_none_or(|r| r <= BLOCK_MAX_RMS_MM)
             && block_max.is_none_or(|m| m <= BLOCK_MAX_ERROR_MM);
+        let outcome_ok = outcome.as_ref().is_none_or(OutcomeReport::within_floor);
+        let physics = model.config.physics_for(model.segments);
         Ok(FidelityReport {
             task: self.config.task.name().into(),
             segments: self.segments,
-            physics_dt_s: dt_s,
-            integrator: integrator.mjcf_name().into(),
-            seeds: self.seeds.clone(),
+            physics_dt_s: physics.physics_dt_s,
+            integrator: physics.integrator.mjcf_name().into(),
+            seeds,
             skipped_seeds: self.skipped.clone(),
             backbone_rms_mm: rms,
             backbone_max_mm: max,
             block_rms_mm: block_rms,
             block_max_mm: block_max,
             block_travel_mm: travel,
+            outcome,
             diverged,
-            faithful: !diverged && arm_ok && block_ok,
+            faithful: !diverged && arm_ok && block_ok && outcome_ok,
         })
     }
 }
@@ -436,6 +607,7 @@ mod across_n;
 pub mod contact;
 mod contact_plot;
 mod contact_report;
+pub mod outcome;
 mod steps;
 pub use across_n::{
     across_n, cheapest_within, AcrossNRow, ACROSS_N_MAX_ERROR_MM, ACROSS_N_MAX_RMS_MM,

@@ -58,6 +58,41 @@ fn the_table_divides_the_action_time_and_uses_the_next_larger_entry() {
 }
 
 #[test]
+fn the_obstacle_judge_sets_apart_episodes_gone_another_way() {
+    // mj_step's order at 10/3 ms lets the contacts chatter (the folded
+    // default does not): the arm flips between lying against the obstacle
+    // and reaching round it, which the judge reports as a changed outcome,
+    // judging the bounds on the agreeing episodes only.
+    let mut chatter = Config::default_for(TaskKind::PlanarReachObstacle);
+    chatter.physics.fold_damping = false;
+    chatter.physics.physics_dt_s = Auto::Fixed(0.01 / 3.0);
+    let r = fidelity::measure(&chatter, 5, 0.01 / 3.0, Integrator::Euler, 0).unwrap();
+    eprintln!("{}", serde_json::to_string(&r).unwrap());
+    let o = r.outcome.as_ref().expect("the obstacle's outcomes");
+    assert_eq!(o.episodes, 14, "{o:?}");
+    assert!(o.differs_share > o.floor_share, "{o:?}");
+    assert!(!r.faithful);
+    // The set-apart seeds are replaced by the next agreeing ones.
+    let apart: Vec<u64> = o
+        .differing
+        .iter()
+        .filter_map(|d| d.strip_prefix("seed ")?.split(':').next()?.parse().ok())
+        .collect();
+    assert!(!apart.is_empty(), "{o:?}");
+    assert_eq!(r.seeds.len(), DEFAULT_SEEDS);
+    assert!(r.seeds.iter().all(|s| !apart.contains(s)), "{r:?}");
+    // Folded, nothing goes another way, and the floor agrees.
+    let ok = measure_default(&Config::default_for(TaskKind::PlanarReachObstacle), 5, 3).unwrap();
+    let o = ok.outcome.as_ref().unwrap();
+    assert!(
+        o.differing.is_empty() && o.floor_differing.is_empty(),
+        "{o:?}"
+    );
+    assert!(o.reference.len() > 1, "free, near and round arms: {o:?}");
+    assert!(ok.faithful, "{ok:?}");
+}
+
+#[test]
 fn the_reference_judged_against_itself_has_no_error() {
     let config = Config::default_for(TaskKind::PlanarReach);
     let reference = Reference::new(&config, 2, 0, 1).unwrap();

@@ -202,8 +202,25 @@ pub fn summary_line(r: &FidelityReport) -> String {
             )
         })
         .unwrap_or_default();
+    let outcome = r
+        .outcome
+        .as_ref()
+        .map(|o| {
+            format!(
+                "; outcomes differ in {:.1} % of {} episodes (floor {:.1} %){}",
+                100.0 * o.differs_share,
+                o.episodes,
+                100.0 * o.floor_share,
+                if o.differing.is_empty() {
+                    String::new()
+                } else {
+                    format!(", set apart: {}", o.differing.join(", "))
+                }
+            )
+        })
+        .unwrap_or_default();
     format!(
-        "{} N={} dt {} s {}: backbone RMS {:.4} mm, max {:.4} mm{block}{} -> {}",
+        "{} N={} dt {} s {}: backbone RMS {:.4} mm, max {:.4} mm{block}{outcome}{} -> {}",
         r.task,
         r.segments,
         r.physics_dt_s,
@@ -221,8 +238,8 @@ pub fn summary_line(r: &FidelityReport) -> String {
 
 fn sweep_table(rows: &[SweepRow]) -> String {
     let mut out = String::from(
-        "| dt (ms) | integrator | backbone RMS / max (mm) | block RMS / max (mm) | faithful | env steps/s |\n\
-         |---|---|---|---|---|---|\n",
+        "| dt (ms) | integrator | backbone RMS / max (mm) | block RMS / max (mm) | outcomes differ / floor | faithful | env steps/s |\n\
+         |---|---|---|---|---|---|---|\n",
     );
     for r in rows {
         let f = &r.fidelity;
@@ -230,8 +247,15 @@ fn sweep_table(rows: &[SweepRow]) -> String {
             (Some(a), Some(b)) => format!("{a:.3} / {b:.3}"),
             _ => "-".into(),
         };
+        let outcome = f.outcome.as_ref().map_or("-".into(), |o| {
+            format!(
+                "{:.0} % / {:.0} %",
+                100.0 * o.differs_share,
+                100.0 * o.floor_share
+            )
+        });
         out.push_str(&format!(
-            "| {} | {} | {:.3} / {:.3} | {block} | {} | {} |\n",
+            "| {} | {} | {:.3} / {:.3} | {block} | {outcome} | {} | {} |\n",
             xml_ms(r.physics_dt_s),
             r.integrator.mjcf_name(),
             f.backbone_rms_mm,

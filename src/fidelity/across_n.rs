@@ -75,16 +75,17 @@ pub fn across_n(
     top_scene.validate()?;
     // The top N's paths: random episodes (pushing: those that leave the
     // block alone) and the scripted pushes, as the step judge steps them.
-    let reference = Reference::stepped(config, &top_scene, top, 0, seeds.max(1))?;
+    let top_model = EnvModel::build(&top_scene, top)?;
+    let reference = Reference::stepped(config, &top_model, 0, seeds.max(1), false)?;
     let mut rows = Vec::with_capacity(candidates.len());
     for &n in candidates {
         let c = as_trained(config, n);
         c.validate()?;
         let model = EnvModel::build(&c, n)?;
         let (mut rms, mut max) = (0.0f64, 0.0f64);
-        for (actions, top_backbone) in &reference.episodes {
-            let path = run_path(&model, actions, false)?;
-            let (r, m) = errors_mm(&path.backbone, top_backbone);
+        for ep in &reference.episodes {
+            let path = run_path(&model, &ep.actions, false)?;
+            let (r, m) = errors_mm(&path.backbone, &ep.backbone);
             rms = rms.max(r);
             max = max.max(m);
         }

@@ -371,14 +371,15 @@ pub fn contact_report(
 
 /// `actions` with [`FLOOR_PERTURBATION`] x N(0, 1) added to every
 /// component (draws seeded by `seed`), clipped to the action range.
-fn perturbed_actions(actions: &[Vec<f32>], seed: u64) -> Vec<Vec<f32>> {
+pub(super) fn perturbed_actions<A: AsRef<[f32]>>(actions: &[A], seed: u64) -> Vec<Vec<f32>> {
     use rand::SeedableRng;
     use rand_distr::{Distribution, StandardNormal};
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     actions
         .iter()
         .map(|a| {
-            a.iter()
+            a.as_ref()
+                .iter()
                 .map(|&x| {
                     let e: f64 = StandardNormal.sample(&mut rng);
                     (f64::from(x) + FLOOR_PERTURBATION * e).clamp(-1.0, 1.0) as f32

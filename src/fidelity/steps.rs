@@ -43,6 +43,7 @@ fn diverged_report(reference: &Reference, dt_s: f64, integrator: Integrator) -> 
         block_rms_mm: None,
         block_max_mm: None,
         block_travel_mm: None,
+        outcome: None,
         diverged: true,
         faithful: false,
     }
