@@ -9,7 +9,13 @@
 //! The reference is the candidate's scene stepped at [`REFERENCE_DT_S`] with
 //! Euler, no spring-midpoint correction and MuJoCo's most accurate solver
 //! settings (Newton, 100 iterations, tolerance 1e-8): a cheaper solver or a
-//! larger step is judged against the same physics.
+//! larger step is judged against the same physics. It keeps the config's
+//! `physics.fold_damping` (how Euler's implicit damping meets the contacts,
+//! a scheme rather than a correction): under contact mj_step's order is not
+//! converged at 0.1 ms at high N, the folded one is (the obstacle at N=20:
+//! mj_step's order at 0.1 / 0.05 / 0.025 ms lies 0.66 / 0.38 / 0.19 mm from
+//! the folded 0.1 ms, halving with the step, while folded 0.1 and 0.02 ms
+//! agree within 0.012 mm): both tend to one limit, the folded one faster.
 //!
 //! **Arm** (every task): the 20 backbone points after every action step of
 //! [`DEFAULT_SEEDS`] seeded episodes of rate-limited random actions (a new
@@ -24,14 +30,27 @@
 //! even at 1 ms, seed 1: 0.05 mm), so its error measures sensitivity to
 //! initial conditions, not the step. Contact is judged by the block.
 //!
-//! **Obstacle** (reaching around it): the fixed cylinder touches the rest
-//! arm, so no seed is skipped; with nothing free to tumble, the arm's path
-//! in contact is as smooth in dt as the free arm's. Contact is judged by the
-//! arm itself: the two scripted pushes below, toward +lateral where the
+//! **Obstacle** (reaching around it): the fixed obstacle touches the rest
+//! arm, so no seed is skipped for touching it. Contact is judged by the arm
+//! itself: the two scripted pushes below, toward +lateral where the
 //! obstacle is (the whole arm sweeping into it, and the base actuator
 //! alone), are judged with the random episodes under the same backbone
-//! tolerances. Action noise is off in every judged run (both runs would
-//! draw the same noise; off, the scripted sweeps are exactly the script).
+//! tolerances. An arm in contact can also take a discrete turn (which side
+//! of the obstacle it passes, whether it presses into it at all: the
+//! episode's [`outcome::Outcome`]), which a backbone RMS would mix with the
+//! step's error. So every episode is classified, on
+//! [`OUTCOME_SEEDS_PER_SEED`] times the judged seeds and the two sweeps;
+//! the episodes whose outcome differs from the reference's are set apart,
+//! and the bounds hold on the first judged-seeds random episodes whose
+//! outcome agrees and the agreeing sweeps. A step is faithful when besides
+//! the share of differing outcomes is no larger than the reference's own
+//! under a 1e-3 action perturbation (the floor, as the contact report's
+//! floor row). Measured: no judged step changes an outcome at any N, nor
+//! does the perturbation: the obstacle's earlier failures (1.10 / 6.25 mm
+//! at 10/3 ms, N=5) were contacts chattering under mj_step's order, not a
+//! path gone round the other side (`physics.fold_damping`). Action noise is
+//! off in every judged run (both runs would draw the same noise; off, the
+//! scripted sweeps are exactly the script).
 //!
 //! **Block** (pushing): the block centre under two scripted pushes (the whole
 //! arm sweeping into it, and the base actuator alone), over the steps until
@@ -55,13 +74,13 @@
 //! step options, and are not used.
 
 use crate::config::{Auto, Config};
-use crate::env::{Env, EnvModel};
+use crate::env::EnvModel;
 use crate::error::Result;
 use crate::mujoco::Integrator;
 use crate::mujoco::{Jacobian, Solver};
 use crate::task::TaskKind;
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+use outcome::{Outcome, OutcomeReport};
+use paths::{errors_mm, random_actions, run_path, PUSHES};
 use serde::Serialize;
 use std::sync::Arc;
 
@@ -86,6 +105,9 @@ pub const SWEEP_STEPS_S: [f64; 7] = [0.01, 0.005, 0.01 / 3.0, 0.0025, 0.002, 0.0
 const TOUCH_M: f64 = 1e-5;
 /// Pushing: at most this many seeds are tried per seed wanted.
 const SEED_TRIES: usize = 6;
+/// Around the obstacle: random episodes classified by their outcome per
+/// judged seed (12 for the usual 3), besides the two sweeps.
+pub const OUTCOME_SEEDS_PER_SEED: usize = 4;
 
 /// Errors of one setting against the reference.
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -99,7 +121,8 @@ pub struct FidelityReport {
     /// Integrator.
     pub integrator: String,
     /// The random-action seeds the arm was judged on (reaching around the
-    /// obstacle: and the two scripted sweeps into it).
+    /// obstacle: the first ones whose outcome agrees with the reference's,
+    /// and the two scripted sweeps into it unless theirs differs).
     pub seeds: Vec<u64>,
     /// Pushing: seeds skipped because the reference arm moved the block.
     pub skipped_seeds: Vec<u64>,
@@ -117,101 +140,14 @@ pub struct FidelityReport {
     /// Pushing: the smallest distance the reference block travelled within
     /// the compared steps of a push, mm (the scale of the block errors).
     pub block_travel_mm: Option<f64>,
+    /// Reaching around the obstacle: how the episodes' discrete outcomes
+    /// compare with the reference's, and the reference's own floor.
+    pub outcome: Option<OutcomeReport>,
     /// The candidate diverged (MuJoCo reset the state) during an episode.
     pub diverged: bool,
-    /// Whether all errors are within their tolerances and nothing diverged.
+    /// Whether all errors are within their tolerances, no more outcomes
+    /// differ than the floor's, and nothing diverged.
     pub faithful: bool,
-}
-
-/// The random, rate-limited test episode: a new uniform command every
-/// 0.1 s, applied through the task's torque ramp.
-fn random_actions(seed: u64, steps: usize) -> Vec<[f32; 4]> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut current = [0.0f32; 4];
-    (0..steps)
-        .map(|k| {
-            if k % 10 == 0 {
-                current = std::array::from_fn(|_| rng.gen_range(-1.0..=1.0));
-            }
-            current
-        })
-        .collect()
-}
-
-/// The scripted pushes toward +lateral, the side the block (or the
-/// obstacle) lies on: the
-/// whole arm sweeping into it (contact with a curved arm) and the base
-/// actuator alone (contact with a straight arm).
-const PUSHES: [[f32; 4]; 2] = [[1.0, 1.0, 0.6, 0.2], [1.0, 0.0, 0.0, 0.0]];
-
-/// What one episode recorded.
-struct Path {
-    backbone: Vec<[f64; 2]>,
-    block: Vec<[f64; 2]>,
-    tilt_rad: Vec<f64>,
-    diverged: bool,
-}
-
-impl Path {
-    fn block_moved(&self) -> bool {
-        self.block.first().is_some_and(|b0| {
-            self.block
-                .iter()
-                .any(|b| (b[0] - b0[0]).hypot(b[1] - b0[1]) > TOUCH_M)
-        })
-    }
-}
-
-/// Runs `actions` from the settled state. With `stop_on_touch`, stops as
-/// soon as the block has moved (the episode will be skipped anyway).
-fn run_path(model: &Arc<EnvModel>, actions: &[[f32; 4]], stop_on_touch: bool) -> Result<Path> {
-    let mut env = Env::new(model.clone(), 0, 0)?;
-    let mut obs = vec![0.0f32; model.obs_dim()];
-    let mut fin = obs.clone();
-    env.reset(&mut obs)?;
-    let block_range = model.task.layout().range("block_pos_m");
-    let block_qpos = match block_range {
-        Some(_) => Some(model.model.jnt_qposadr(model.model.joint("block")?)),
-        None => None,
-    };
-    let mut path = Path {
-        backbone: Vec::with_capacity(actions.len() * 20),
-        block: Vec::new(),
-        tilt_rad: Vec::new(),
-        diverged: false,
-    };
-    let start = block_range
-        .as_ref()
-        .map(|r| [f64::from(obs[r.start]), f64::from(obs[r.start + 1])]);
-    for a in actions {
-        let info = env.step(a, &mut obs, &mut fin)?;
-        path.diverged |= info.diverged;
-        path.backbone.extend_from_slice(env.backbone_pos_m());
-        if let (Some(r), Some(q)) = (&block_range, block_qpos) {
-            let b = [f64::from(obs[r.start]), f64::from(obs[r.start + 1])];
-            path.block.push(b);
-            let quat = &env.data().qpos()[q + 3..q + 7];
-            // Angle between the block's z axis and the world's.
-            let cos = 1.0 - 2.0 * (quat[1] * quat[1] + quat[2] * quat[2]);
-            path.tilt_rad.push(cos.clamp(-1.0, 1.0).acos());
-            if stop_on_touch && start.is_some_and(|s| (b[0] - s[0]).hypot(b[1] - s[1]) > TOUCH_M) {
-                break;
-            }
-        }
-    }
-    path.diverged |= env.divergences() > 0;
-    Ok(path)
-}
-
-/// RMS and max distance between two point sequences, mm.
-fn errors_mm(a: &[[f64; 2]], b: &[[f64; 2]]) -> (f64, f64) {
-    let d: Vec<f64> = a
-        .iter()
-        .zip(b)
-        .map(|(p, q)| (p[0] - q[0]).hypot(p[1] - q[1]) * 1e3)
-        .collect();
-    let rms = (d.iter().map(|x| x * x).sum::<f64>() / d.len().max(1) as f64).sqrt();
-    (rms, d.iter().cloned().fold(0.0, f64::max))
 }
 
 /// A config identical to `config` but for the physics step and integrator;
@@ -247,18 +183,37 @@ struct PushRef {
 }
 
 /// A reference episode (random actions, or a scripted sweep into the
-/// obstacle): its actions and backbone path.
-type Episode = (Vec<[f32; 4]>, Vec<[f64; 2]>);
+/// obstacle): its actions, backbone path and (around the obstacle) outcome.
+struct Episode {
+    /// `seed 4` or `sweep 0`.
+    label: String,
+    /// The random-action seed; None for a scripted sweep.
+    seed: Option<u64>,
+    actions: Vec<[f32; 4]>,
+    backbone: Vec<[f64; 2]>,
+    outcome: Option<Outcome>,
+}
+
+/// The reference's own outcomes under perturbed actions (the floor).
+struct Floor {
+    /// Share of the episodes whose outcome the perturbation changed.
+    share: f64,
+    /// Those episodes (`label: reference -> perturbed`).
+    differing: Vec<String>,
+}
 
 /// The reference paths of one task and N, computed once and reused for
 /// every candidate setting.
 pub struct Reference {
     config: Config,
     segments: usize,
+    /// Random-action seeds judged per candidate.
+    judged: usize,
     seeds: Vec<u64>,
     skipped: Vec<u64>,
     episodes: Vec<Episode>,
     pushes: Vec<PushRef>,
+    floor: Option<Floor>,
 }
 
 impl Reference {
@@ -268,48 +223,62 @@ impl Reference {
     pub fn new(config: &Config, segments: usize, first_seed: u64, seeds: usize) -> Result<Self> {
         let base = with_physics(config, REFERENCE_DT_S, Integrator::Euler);
         base.validate()?;
-        Self::stepped(
-            config,
-            &reference_config(config),
-            segments,
-            first_seed,
-            seeds,
-        )
+        let model = EnvModel::build(&reference_config(config), segments)?;
+        Self::stepped(config, &model, first_seed, seeds, true)
     }
 
-    /// The same paths stepped in `scene` (the reference's physics, or
-    /// another N's own for `across_n`).
+    /// The same paths stepped on `model` (the reference's physics, another
+    /// N's own for `across_n`, or an edited scene). With `outcomes`, around
+    /// the obstacle, classifies [`OUTCOME_SEEDS_PER_SEED`] times `seeds`
+    /// random episodes and the reference's floor; without, only `seeds`.
     fn stepped(
         config: &Config,
-        scene: &Config,
-        segments: usize,
+        model: &Arc<EnvModel>,
         first_seed: u64,
         seeds: usize,
+        outcomes: bool,
     ) -> Result<Self> {
-        let model = EnvModel::build(scene, segments)?;
         let steps = config.env.episode_steps;
         let pushing = config.task == TaskKind::BlockPush;
+        let classify = outcomes && config.task == TaskKind::PlanarReachObstacle;
         let mut r = Reference {
             config: config.clone(),
-            segments,
+            segments: model.segments,
+            judged: seeds,
             seeds: Vec::new(),
             skipped: Vec::new(),
             episodes: Vec::new(),
             pushes: Vec::new(),
+            floor: None,
         };
-        let tries = if pushing { seeds * SEED_TRIES } else { seeds };
+        let (tries, wanted) = if pushing {
+            (seeds * SEED_TRIES, seeds)
+        } else if classify {
+            (
+                seeds * OUTCOME_SEEDS_PER_SEED,
+                seeds * OUTCOME_SEEDS_PER_SEED,
+            )
+        } else {
+            (seeds, seeds)
+        };
         for seed in (first_seed..).take(tries) {
-            if r.seeds.len() == seeds {
+            if r.seeds.len() == wanted {
                 break;
             }
             let actions = random_actions(seed, steps);
-            let path = run_path(&model, &actions, pushing)?;
+            let path = run_path(model, &actions, pushing)?;
             if pushing && path.block_moved() {
                 r.skipped.push(seed);
                 continue;
             }
             r.seeds.push(seed);
-            r.episodes.push((actions, path.backbone));
+            r.episodes.push(Episode {
+                label: format!("seed {seed}"),
+                seed: Some(seed),
+                actions,
+                backbone: path.backbone,
+                outcome: path.outcome,
+            });
         }
         if r.seeds.is_empty() {
             return Err(crate::Error::Usage(format!(
@@ -318,16 +287,25 @@ impl Reference {
             )));
         }
         if config.task == TaskKind::PlanarReachObstacle {
-            for push in PUSHES {
+            for (k, push) in PUSHES.into_iter().enumerate() {
                 let actions = vec![push; steps];
-                let path = run_path(&model, &actions, false)?;
-                r.episodes.push((actions, path.backbone));
+                let path = run_path(model, &actions, false)?;
+                r.episodes.push(Episode {
+                    label: format!("sweep {k}"),
+                    seed: None,
+                    actions,
+                    backbone: path.backbone,
+                    outcome: path.outcome,
+                });
             }
+        }
+        if classify {
+            r.floor = Some(r.floor(model, first_seed)?);
         }
         if pushing {
             for push in PUSHES {
                 let actions = vec![push; steps];
-                let path = run_path(&model, &actions, false)?;
+                let path = run_path(model, &actions, false)?;
                 let window = path
                     .tilt_rad
                     .iter()
@@ -343,9 +321,48 @@ impl Reference {
         Ok(r)
     }
 
-    /// The seeds the arm is judged on.
+    /// The reference's own outcomes with every action perturbed by
+    /// [`contact_report::FLOOR_PERTURBATION`] (seeded per episode from
+    /// `first_seed`): how often a change far below any step's error turns
+    /// an episode another way.
+    fn floor(&self, model: &Arc<EnvModel>, first_seed: u64) -> Result<Floor> {
+        let mut perturbed = Vec::with_capacity(self.episodes.len());
+        for (e, ep) in self.episodes.iter().enumerate() {
+            let actions =
+                contact_report::perturbed_actions(&ep.actions, first_seed ^ ((e as u64) << 20));
+            perturbed.push(
+                run_path(model, &actions, false)?
+                    .outcome
+                    .unwrap_or_default(),
+            );
+        }
+        let (labels, reference) = self.labelled_outcomes();
+        let differing = outcome::differences(&labels, &reference, &perturbed);
+        Ok(Floor {
+            share: differing.len() as f64 / labels.len().max(1) as f64,
+            differing,
+        })
+    }
+
+    fn labelled_outcomes(&self) -> (Vec<String>, Vec<Outcome>) {
+        self.episodes
+            .iter()
+            .map(|e| (e.label.clone(), e.outcome.clone().unwrap_or_default()))
+            .unzip()
+    }
+
+    /// The seeds the arm is judged on (around the obstacle: every seed
+    /// whose outcome is classified).
     pub fn seeds(&self) -> &[u64] {
         &self.seeds
+    }
+
+    /// A reference stepped on a given scene at the config's own physics
+    /// (an edited scene's paths, to judge another scene against:
+    /// [`Reference::judge_model`]), with the random episodes of `seeds`
+    /// seeds from 0 and, around the obstacle, their outcomes and floor.
+    pub fn of_model(config: &Config, model: &Arc<EnvModel>, seeds: usize) -> Result<Self> {
+        Self::stepped(config, model, 0, seeds, true)
     }
 
     /// Judges `config`'s scene (its solver options and correction) at step
@@ -365,17 +382,57 @@ impl Reference {
         let candidate = with_physics(config, dt_s, integrator);
         candidate.validate()?;
         let model = EnvModel::build(&candidate, self.segments)?;
-        let (mut rms, mut max, mut diverged) = (0.0f64, 0.0f64, false);
-        for (actions, reference) in &self.episodes {
-            let run = run_path(&model, actions, false)?;
+        self.judge_model(&model)
+    }
+
+    /// Judges the episodes stepped on `model` (same task, arm and N as
+    /// the reference; its scene and physics are what is judged) against
+    /// this reference.
+    pub fn judge_model(&self, model: &Arc<EnvModel>) -> Result<FidelityReport> {
+        let mut diverged = false;
+        let mut runs = Vec::with_capacity(self.episodes.len());
+        for ep in &self.episodes {
+            let run = run_path(model, &ep.actions, false)?;
             diverged |= run.diverged;
-            let (r, m) = errors_mm(&run.backbone, reference);
+            runs.push(run);
+        }
+        let outcome = self.floor.as_ref().map(|floor| {
+            let (labels, reference) = self.labelled_outcomes();
+            let candidate: Vec<Outcome> = runs
+                .iter()
+                .map(|r| r.outcome.clone().unwrap_or_default())
+                .collect();
+            let differing = outcome::differences(&labels, &reference, &candidate);
+            OutcomeReport {
+                episodes: labels.len(),
+                reference: outcome::counts(&reference),
+                differs_share: differing.len() as f64 / labels.len().max(1) as f64,
+                floor_share: floor.share,
+                differing,
+                floor_differing: floor.differing.clone(),
+            }
+        });
+        // The episodes the bounds hold on: every one, or around the
+        // obstacle the first judged-seeds random ones whose outcome agrees
+        // and the agreeing sweeps.
+        let mut seeds = Vec::new();
+        let (mut rms, mut max) = (0.0f64, 0.0f64);
+        for (ep, run) in self.episodes.iter().zip(&runs) {
+            if self.floor.is_some() {
+                let agrees = ep.outcome == run.outcome;
+                let wanted = ep.seed.is_none() || seeds.len() < self.judged;
+                if !(agrees && wanted) {
+                    continue;
+                }
+            }
+            seeds.extend(ep.seed);
+            let (r, m) = errors_mm(&run.backbone, &ep.backbone);
             rms = rms.max(r);
             max = max.max(m);
         }
         let (mut block_rms, mut block_max, mut travel) = (None, None, None);
         for push in &self.pushes {
-            let run = run_path(&model, &push.actions, false)?;
+            let run = run_path(model, &push.actions, false)?;
             diverged |= run.diverged;
             let w = push.window.min(run.block.len());
             let (r, m) = errors_mm(&run.block[..w], &push.block[..w]);
@@ -390,20 +447,23 @@ impl Reference {
         let arm_ok = rms <= MAX_RMS_MM && max <= MAX_ERROR_MM;
         let block_ok = block_rms.is_none_or(|r| r <= BLOCK_MAX_RMS_MM)
             && block_max.is_none_or(|m| m <= BLOCK_MAX_ERROR_MM);
+        let outcome_ok = outcome.as_ref().is_none_or(OutcomeReport::within_floor);
+        let physics = model.config.physics_for(model.segments);
         Ok(FidelityReport {
             task: self.config.task.name().into(),
             segments: self.segments,
-            physics_dt_s: dt_s,
-            integrator: integrator.mjcf_name().into(),
-            seeds: self.seeds.clone(),
+            physics_dt_s: physics.physics_dt_s,
+            integrator: physics.integrator.mjcf_name().into(),
+            seeds,
             skipped_seeds: self.skipped.clone(),
             backbone_rms_mm: rms,
             backbone_max_mm: max,
             block_rms_mm: block_rms,
             block_max_mm: block_max,
             block_travel_mm: travel,
+            outcome,
             diverged,
-            faithful: !diverged && arm_ok && block_ok,
+            faithful: !diverged && arm_ok && block_ok && outcome_ok,
         })
     }
 }
@@ -430,6 +490,8 @@ mod across_n;
 pub mod contact;
 mod contact_plot;
 mod contact_report;
+pub mod outcome;
+mod paths;
 mod steps;
 pub use across_n::{
     across_n, cheapest_within, AcrossNRow, ACROSS_N_MAX_ERROR_MM, ACROSS_N_MAX_RMS_MM,
