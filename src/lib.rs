@@ -19,8 +19,10 @@
 //! env                 Env = model + data + task; VecEnv over one or several scenes
 //! scene               the scene of a task at N: arm, task objects, physics options, MJCF
 //! config              serde structs, embedded defaults, validation
-//! curriculum, ppo     fidelity stages and the switch rules; the learner (candle),
-//!                     buffer and GAE, normalizers
+//! curriculum, ppo     fidelity stages and the switch rules; PPO as CleanRL's page reads
+//!                     (config, network and policy, acting, buffer and GAE, normalizers,
+//!                     the update and its losses, checkpoints), and below it ppo::ops, the
+//!                     tensor machinery (candle custom ops, kernels, flat Adam, threads)
 //! physics_table       the measured step per task and N (`auto`)
 //! task                one file per task: objects, observation, reward, success, reset
 //! arm                 ArmSpec, discretization at N, the plane, the chain's MJCF, backbone

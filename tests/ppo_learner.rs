@@ -159,12 +159,11 @@ fn learns_a_contextual_bandit() -> Result<(), PpoError> {
 }
 
 fn weights(l: &Learner) -> Result<Vec<Vec<u32>>, PpoError> {
-    let mut out = Vec::new();
-    for (_, v) in l.policy().named_vars() {
-        let xs = v.as_tensor().flatten_all()?.to_vec1::<f32>()?;
-        out.push(xs.iter().map(|x| x.to_bits()).collect());
-    }
-    Ok(out)
+    Ok(l.policy()
+        .params()
+        .iter()
+        .map(|p| p.values.iter().map(|x| x.to_bits()).collect())
+        .collect())
 }
 
 fn without_time(mut s: UpdateStats) -> UpdateStats {

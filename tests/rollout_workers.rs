@@ -12,10 +12,14 @@ use complexity_curriculum::train::{env_seed, train, TrainOptions, Trainer};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-/// Reaching at N=2, 6 envs x 24 steps per update, small nets.
+/// Env steps per update of [`config`].
+const BATCH: u64 = 12 * 24;
+
+/// Reaching at N=2, 12 envs x 24 steps per update, small nets (whose
+/// products on 12 rows a blocked matmul would take).
 fn config(threads: usize) -> Config {
     let mut c = Config::default_for(TaskKind::PlanarReach);
-    c.ppo.num_envs = 6;
+    c.ppo.num_envs = 12;
     c.ppo.num_steps = 24;
     c.ppo.num_minibatches = 2;
     c.ppo.update_epochs = 2;
@@ -25,7 +29,7 @@ fn config(threads: usize) -> Config {
     c.train.segments = 2;
     c.train.seed = 3;
     c.train.env_threads = threads;
-    c.train.total_steps = 144 * 5;
+    c.train.total_steps = BATCH * 5;
     c.train.checkpoint_every_updates = 1;
     c.validate().unwrap();
     c
@@ -34,9 +38,9 @@ fn config(threads: usize) -> Config {
 fn params(learner: &Learner) -> Vec<Vec<f32>> {
     let mut out: Vec<Vec<f32>> = learner
         .policy()
-        .named_vars()
+        .params()
         .iter()
-        .map(|(_, v)| v.as_tensor().flatten_all().unwrap().to_vec1().unwrap())
+        .map(|p| p.values.to_vec())
         .collect();
     out.push(learner.obs_rms().mean.iter().map(|&m| m as f32).collect());
     out
@@ -152,7 +156,8 @@ fn a_run_is_deterministic_for_a_seed_and_the_same_for_any_thread_count() {
         two.1.iter().any(|r| f64::from_bits(r[1]) > 0.0),
         "episodes ended"
     );
-    for threads in [1, 3] {
+    // One worker with all 12 envs, three of 4, four of 3, and two of 6.
+    for threads in [1, 3, 4] {
         assert!(
             two == run_trainer(&config(threads), 5),
             "{threads} env threads train what 2 do"
@@ -178,10 +183,10 @@ fn a_run_stops_on_ctrl_c_and_resumes_with_no_gap_and_no_repeat() {
     };
     let summary = train(&c, &run, &interrupted).unwrap();
     assert!(summary.interrupted);
-    assert_eq!(summary.steps, 144);
+    assert_eq!(summary.steps, BATCH);
 
     let resumed = Trainer::new(&c, &run, true).unwrap();
-    assert_eq!(resumed.step(), 144);
+    assert_eq!(resumed.step(), BATCH);
     drop(resumed);
 
     let opts = TrainOptions {
@@ -197,5 +202,6 @@ fn a_run_stops_on_ctrl_c_and_resumes_with_no_gap_and_no_repeat() {
         .iter()
         .map(|r| r.step)
         .collect();
-    assert_eq!(steps, vec![144, 288, 432, 576, 720], "no gap, no repeat");
+    let want: Vec<u64> = (1..=5).map(|u| u * BATCH).collect();
+    assert_eq!(steps, want, "no gap, no repeat");
 }

@@ -81,15 +81,9 @@ fn params(t: &Trainer) -> Vec<Vec<f32>> {
     let mut out: Vec<Vec<f32>> = t
         .learner()
         .policy()
-        .named_vars()
+        .params()
         .iter()
-        .map(|(_, v)| {
-            v.as_tensor()
-                .flatten_all()
-                .unwrap()
-                .to_vec1::<f32>()
-                .unwrap()
-        })
+        .map(|p| p.values.to_vec())
         .collect();
     out.push(
         t.learner()

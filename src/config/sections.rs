@@ -128,7 +128,9 @@ pub struct TrainConfig {
     /// Rollout workers (`--threads`): each steps its chunk of the envs
     /// with its own copy of the policy for the whole rollout; the update
     /// runs between rollouts. A run's results do not depend on it (each
-    /// env samples from its own streams).
+    /// env samples from its own streams; the policy acts row by row),
+    /// except in a mixed-fidelity stage, whose scenes are dealt to the
+    /// workers' chunks.
     pub env_threads: usize,
     /// Seed of the policy init, action noise and episode sampling (`--seed`).
     pub seed: u64,

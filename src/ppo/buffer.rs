@@ -1,7 +1,7 @@
 //! Rollout storage and generalized advantage estimation (GAE), laid out and
 //! computed exactly as CleanRL's `ppo_continuous_action.py`.
 
-use super::PpoError;
+use super::error::PpoError;
 
 /// One rollout: `num_steps` steps of `num_envs` envs, step-major
 /// (`[step][env][...]`), plus the advantages and returns GAE derives.

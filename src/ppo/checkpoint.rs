@@ -12,10 +12,9 @@
 //! reward).
 
 use super::config::PpoConfig;
+use super::error::PpoError;
 use super::learner::Learner;
 use super::random::{rng_from_meta, rng_to_meta};
-use super::PpoError;
-use candle_core::Tensor;
 use safetensors::tensor::TensorView;
 use safetensors::{Dtype, SafeTensors};
 use std::collections::{BTreeMap, HashMap};
@@ -81,21 +80,13 @@ impl Learner {
     /// The checkpoint as bytes (see the module docs for the layout).
     pub fn to_safetensors(&self, meta: &CheckpointMeta) -> Result<Vec<u8>, PpoError> {
         let mut entries: Vec<Entry> = Vec::new();
-        let named = self.policy.named_vars();
-        for (i, (name, var)) in named.iter().enumerate() {
-            let data = var.as_tensor().flatten_all()?.to_vec1::<f32>()?;
-            entries.push(f32_entry(name.clone(), var.dims(), &data));
-            let (layout, adam) = (&self.engine.layout, self.engine.adam.state());
-            entries.push(f32_entry(
-                format!("adam.m.{name}"),
-                var.dims(),
-                layout.block(&adam.m, i),
-            ));
-            entries.push(f32_entry(
-                format!("adam.v.{name}"),
-                var.dims(),
-                layout.block(&adam.v, i),
-            ));
+        let layout = self.policy.layout();
+        let adam = self.engine.adam();
+        for (i, p) in self.policy.params().iter().enumerate() {
+            entries.push(f32_entry(p.name.to_string(), p.shape, p.values));
+            let (m, v) = (layout.block(&adam.m, i), layout.block(&adam.v, i));
+            entries.push(f32_entry(format!("adam.m.{}", p.name), p.shape, m));
+            entries.push(f32_entry(format!("adam.v.{}", p.name), p.shape, v));
         }
         let step = (self.adam().step as i64).to_le_bytes().to_vec();
         entries.push(("adam.step".into(), Dtype::I64, vec![1], step));
@@ -368,21 +359,20 @@ fn decode(
     let st = SafeTensors::deserialize(bytes).map_err(|e| bad(path, e.to_string()))?;
     let mut learner = Learner::new(obs_dim, act_dim, config, seed)?;
 
-    let layout = learner.engine.layout.clone();
-    for (i, (name, var)) in learner.policy.named_vars().iter().enumerate() {
-        let dims = var.dims().to_vec();
-        let w = read_f32(&st, name, &dims, path)?;
-        var.set(&Tensor::from_vec(w, dims.as_slice(), var.device())?)?;
-        let state = &mut learner.engine.adam.state;
-        let m = read_f32(&st, &format!("adam.m.{name}"), &dims, path)?;
+    let layout = learner.policy.layout().clone();
+    for (i, (name, _, dims)) in layout.named.iter().enumerate() {
+        let w = read_f32(&st, name, dims, path)?;
+        learner.policy.param_mut(i).copy_from_slice(&w);
+        let state = learner.engine.adam_mut();
+        let m = read_f32(&st, &format!("adam.m.{name}"), dims, path)?;
         layout.block_mut(&mut state.m, i).copy_from_slice(&m);
-        let v = read_f32(&st, &format!("adam.v.{name}"), &dims, path)?;
+        let v = read_f32(&st, &format!("adam.v.{name}"), dims, path)?;
         layout.block_mut(&mut state.v, i).copy_from_slice(&v);
     }
     let step = tensor_bytes(&st, "adam.step", Dtype::I64, &[1], path)?;
     let mut a = [0u8; 8];
     a.copy_from_slice(step);
-    learner.engine.adam.state.step =
+    learner.engine.adam_mut().step =
         u64::try_from(i64::from_le_bytes(a)).map_err(|_| bad(path, "adam.step is negative"))?;
 
     learner.obs_rms.mean = read_f64(&st, "obs_rms.mean", obs_dim, path)?;

@@ -1,82 +1,32 @@
-//! The PPO learner: acting with the Gaussian policy and the clipped-surrogate
-//! update of CleanRL's `ppo_continuous_action.py`.
+//! The PPO learner: the agent of CleanRL's `ppo_continuous_action.py` with
+//! its state (policy, Adam, normalizers, random generator), acting with the
+//! Gaussian policy and the update of `update.rs`.
 
-use super::adam::AdamState;
-use super::bench::UpdatePhases;
+use super::acting::{sample_actions, ActOutput};
 use super::buffer::RolloutBuffer;
 use super::config::PpoConfig;
-use super::layout::ParamLayout;
-use super::loss_op::HALF_LN_2PI;
+use super::error::PpoError;
 use super::normalize::{RewardScaler, RunningMeanStd};
+use super::ops::{init_threads, AdamConfig, AdamState, Engine, UpdatePhases};
 use super::policy::Policy;
 use super::random::{fill_standard_normal, rng_for, RUN_STREAM};
-use super::threads::{init_threads, run_single};
-use super::update::UpdateEngine;
-use super::PpoError;
-use candle_core::{Device, Tensor};
+use super::update::{update, UpdateStats};
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
 
-/// What the policy did for one batch of observations.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ActOutput {
-    /// Sampled actions (not clipped to the action bounds), `[n * act_dim]`.
-    pub actions: Vec<f32>,
-    /// Log-probability of each row of `actions`, `[n]`.
-    pub log_probs: Vec<f32>,
-    /// Critic value of each observation, `[n]`.
-    pub values: Vec<f32>,
-    /// The normalized observations the policy saw; store these in the
-    /// rollout buffer. `[n * obs_dim]`.
-    pub norm_obs: Vec<f32>,
-}
-
-/// Diagnostics of one update, means over the minibatches that ran.
-#[derive(Debug, Clone, PartialEq)]
-pub struct UpdateStats {
-    /// Clipped surrogate loss.
-    pub policy_loss: f64,
-    /// Value loss (including CleanRL's factor 0.5).
-    pub value_loss: f64,
-    /// Policy entropy per sample (nats).
-    pub entropy: f64,
-    /// Estimated KL(old || new), `mean((r - 1) - ln r)`.
-    pub approx_kl: f64,
-    /// Fraction of samples whose ratio left `1 ± clip_coef`.
-    pub clip_frac: f64,
-    /// `1 - Var(returns - values) / Var(returns)` over the rollout (NaN if
-    /// the returns are constant).
-    pub explained_variance: f64,
-    /// Step size used.
-    pub learning_rate: f64,
-    /// Global gradient norm before clipping.
-    pub grad_norm: f64,
-    /// Epochs run (fewer than configured after a target-KL stop).
-    pub epochs: usize,
-    /// Wall-clock time of the update (s).
-    pub learner_time_s: f64,
-    /// CPU time of the thread that ran the update (s): its core work, which
-    /// the wall time overstates when other threads share the core.
-    pub learner_cpu_s: f64,
-}
-
 /// PPO agent: policy, optimizer, normalizers and its random generator.
-/// Not `Clone`: candle variables share storage, so a clone would alias the
-/// weights; save and load a checkpoint to copy a learner.
+/// Not `Clone` (its update's engine holds buffers and a candle variable);
+/// save and load a checkpoint to copy a learner.
 #[derive(Debug)]
 pub struct Learner {
     pub(crate) config: PpoConfig,
     pub(crate) policy: Policy,
-    /// θ, Adam and the update's buffers.
-    pub(crate) engine: UpdateEngine,
+    /// Adam and the update's machinery.
+    pub(crate) engine: Engine,
     pub(crate) obs_rms: RunningMeanStd,
     pub(crate) reward_scaler: RewardScaler,
     pub(crate) rng: ChaCha8Rng,
     pub(crate) seed: u64,
-    /// Largest `in * out` over all layers (for the threading decision).
-    widest_product: usize,
-    /// Largest layer width, including the input.
-    widest_layer: usize,
     /// Time per phase of every update so far.
     phases: UpdatePhases,
 }
@@ -100,24 +50,13 @@ impl Learner {
             }
         }
         init_threads();
-        let policy = Policy::new(obs_dim, act_dim, config, seed)?;
-        let sizes: Vec<usize> = policy
-            .named_vars()
-            .iter()
-            .map(|(_, v)| v.elem_count())
-            .collect();
-        let layout = ParamLayout::new(
-            obs_dim,
-            act_dim,
-            &config.actor_hidden,
-            &config.critic_hidden,
-        );
-        let engine = UpdateEngine::new(layout, &policy, config, default_update_threads())?;
-        let mut widths = vec![obs_dim, act_dim];
-        widths.extend(&config.actor_hidden);
-        widths.extend(&config.critic_hidden);
-        // Weights dominate the element counts: the largest is max(in * out).
-        let widest_product = sizes.iter().copied().max().unwrap_or(0);
+        let policy = Policy::new(obs_dim, act_dim, config, seed);
+        let adam = AdamConfig {
+            learning_rate: config.learning_rate,
+            eps: config.adam_eps,
+            max_grad_norm: Some(config.max_grad_norm),
+        };
+        let engine = Engine::new(policy.layout().clone(), adam, default_update_threads())?;
         Ok(Learner {
             config: config.clone(),
             engine,
@@ -125,8 +64,6 @@ impl Learner {
             reward_scaler: RewardScaler::new(config.gamma, config.reward_clip),
             rng: rng_for(seed, RUN_STREAM),
             seed,
-            widest_product,
-            widest_layer: widths.into_iter().max().unwrap_or(0),
             phases: UpdatePhases::default(),
             policy,
         })
@@ -164,7 +101,7 @@ impl Learner {
 
     /// Adam state.
     pub fn adam(&self) -> &AdamState {
-        self.engine.adam.state()
+        self.engine.adam()
     }
 
     /// Time per phase of all updates since this learner was made (for
@@ -175,13 +112,14 @@ impl Learner {
     }
 
     /// Threads the update uses: 2 (a data-parallel minibatch, see
-    /// `update.rs`) where the machine has two cores, else 1.
+    /// `ops/engine.rs`) where the machine has two cores, else 1.
     pub fn update_threads(&self) -> usize {
-        self.engine.threads
+        self.engine.threads()
     }
 
     /// Sets the update's threads (1 or 2); the result is the same to
-    /// round-off either way.
+    /// round-off either way (not bit for bit: the halves' gradients are
+    /// summed in another order).
     pub fn set_update_threads(&mut self, threads: usize) -> Result<(), PpoError> {
         if !(1..=2).contains(&threads) {
             return Err(PpoError::OutOfRange(crate::value_error::OutOfRange::new(
@@ -190,7 +128,7 @@ impl Learner {
                 "1 or 2",
             )));
         }
-        self.engine.threads = threads;
+        self.engine.set_threads(threads);
         Ok(())
     }
 
@@ -235,19 +173,6 @@ impl Learner {
         }
     }
 
-    /// Action means and values of normalized observations.
-    fn infer(&self, norm_obs: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), PpoError> {
-        let policy = &self.policy;
-        let od = self.obs_dim();
-        run_single(n, self.widest_product, self.widest_layer, || {
-            let x = Tensor::from_slice(norm_obs, (n, od), &Device::Cpu)?;
-            let mean = policy.mean(&x, false)?.flatten_all()?.to_vec1::<f32>()?;
-            let value = policy.value(&x, false)?.to_vec1::<f32>()?;
-            Ok::<_, candle_core::Error>((mean, value))
-        })?
-        .map_err(PpoError::from)
-    }
-
     /// Acts on RAW observations `[n * obs_dim]` (normalized inside with the
     /// current statistics, which this does not update). `deterministic`
     /// returns the mean action; otherwise actions are sampled with the
@@ -256,8 +181,8 @@ impl Learner {
         let n = Self::rows(obs, self.obs_dim(), "obs")?;
         let ad = self.act_dim();
         let norm_obs = self.normalize_obs(obs);
-        let (mean, values) = self.infer(&norm_obs, n)?;
-        let log_std = self.policy.log_std_values()?;
+        let heads = self.policy.heads(&norm_obs, n);
+        let log_std = self.policy.log_std_values();
         let rng = if deterministic {
             None
         } else {
@@ -268,11 +193,11 @@ impl Learner {
             fill_standard_normal(rng, &mut noise);
             noise
         });
-        let (actions, log_probs) = sample_actions(&mean, &log_std, noise.as_deref());
+        let (actions, log_probs) = sample_actions(&heads.mean, &log_std, noise.as_deref());
         Ok(ActOutput {
             actions,
             log_probs,
-            values,
+            values: heads.value,
             norm_obs,
         })
     }
@@ -288,7 +213,7 @@ impl Learner {
     pub fn values(&self, obs: &[f32]) -> Result<Vec<f32>, PpoError> {
         let n = Self::rows(obs, self.obs_dim(), "obs")?;
         let norm_obs = self.normalize_obs(obs);
-        Ok(self.infer(&norm_obs, n)?.1)
+        Ok(self.policy.heads(&norm_obs, n).value)
     }
 
     /// One PPO update on a full buffer with advantages computed.
@@ -314,43 +239,18 @@ impl Learner {
         } else {
             self.config.learning_rate
         };
-        let mut stats = self.engine.update(
-            &self.policy,
+        let mut stats = update(
+            &mut self.engine,
+            &mut self.policy,
             &self.config,
             &mut self.rng,
             &mut self.phases,
             buffer,
             lr,
         )?;
-        stats.explained_variance = explained_variance(buffer.values(), buffer.returns());
         stats.learner_time_s = start.elapsed().as_secs_f64();
         Ok(stats)
     }
-}
-
-/// Actions `mean + exp(log_std) * noise` (standard normal `noise`, one per
-/// action value; the mean itself without it), i.e. drawn from
-/// `N(mean, exp(log_std)^2)`, and their log-probabilities; shared by the
-/// learner and the rollout workers' snapshots so both sample the same way.
-pub(crate) fn sample_actions(
-    mean: &[f32],
-    log_std: &[f32],
-    noise: Option<&[f64]>,
-) -> (Vec<f32>, Vec<f32>) {
-    let ad = log_std.len().max(1);
-    let actions = match noise {
-        None => mean.to_vec(),
-        Some(noise) => {
-            let std: Vec<f32> = log_std.iter().map(|l| l.exp()).collect();
-            mean.iter()
-                .zip(noise)
-                .enumerate()
-                .map(|(i, (&m, &e))| m + std[i % ad] * e as f32)
-                .collect()
-        }
-    };
-    let log_probs = gaussian_log_probs(&actions, mean, log_std);
-    (actions, log_probs)
 }
 
 /// Threads of a new learner's update: two on a machine with two or more
@@ -364,66 +264,9 @@ fn default_update_threads() -> usize {
     }
 }
 
-/// Sum over action dimensions of the diagonal Gaussian log-density.
-pub(crate) fn gaussian_log_probs(actions: &[f32], mean: &[f32], log_std: &[f32]) -> Vec<f32> {
-    let ad = log_std.len();
-    let constant: f64 = log_std.iter().map(|&l| l as f64).sum::<f64>() + ad as f64 * HALF_LN_2PI;
-    let inv_std: Vec<f32> = log_std.iter().map(|&l| (-l).exp()).collect();
-    actions
-        .chunks(ad)
-        .zip(mean.chunks(ad))
-        .map(|(a, m)| {
-            let sq: f64 = (0..ad)
-                .map(|j| {
-                    let z = ((a[j] - m[j]) * inv_std[j]) as f64;
-                    z * z
-                })
-                .sum();
-            (-0.5 * sq - constant) as f32
-        })
-        .collect()
-}
-
-/// `1 - Var(y - y_pred) / Var(y)` (population variances), NaN if Var(y)=0.
-fn explained_variance(pred: &[f32], y: &[f32]) -> f64 {
-    let var = |it: &mut dyn Iterator<Item = f64>| {
-        let v: Vec<f64> = it.collect();
-        let n = v.len().max(1) as f64;
-        let mean = v.iter().sum::<f64>() / n;
-        v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n
-    };
-    let var_y = var(&mut y.iter().map(|&x| x as f64));
-    if var_y == 0.0 {
-        return f64::NAN;
-    }
-    let var_res = var(&mut y.iter().zip(pred).map(|(&a, &b)| a as f64 - b as f64));
-    1.0 - var_res / var_y
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn log_probs_match_the_gaussian_density() {
-        let log_std = [0.0f32, (0.5f32).ln()];
-        let lp = gaussian_log_probs(&[1.0, 0.0, 0.0, 1.0], &[0.0, 0.0, 0.0, 0.5], &log_std);
-        let n01 = |x: f64, s: f64| {
-            (-(x * x) / (2.0 * s * s)).exp() / (s * (2.0 * std::f64::consts::PI).sqrt())
-        };
-        let p0 = n01(1.0, 1.0) * n01(0.0, 0.5);
-        let p1 = n01(0.0, 1.0) * n01(0.5, 0.5);
-        assert!((lp[0] as f64 - p0.ln()).abs() < 1e-6);
-        assert!((lp[1] as f64 - p1.ln()).abs() < 1e-6);
-    }
-
-    #[test]
-    fn explained_variance_of_perfect_and_useless_predictions() {
-        let y = [1.0f32, 2.0, 3.0, 4.0];
-        assert_eq!(explained_variance(&y, &y), 1.0);
-        assert!(explained_variance(&[2.5; 4], &y).abs() < 1e-12);
-        assert!(explained_variance(&y, &[1.0; 4]).is_nan());
-    }
 
     #[test]
     fn act_is_seeded_and_checks_lengths() -> Result<(), PpoError> {

@@ -14,8 +14,12 @@ pub(crate) const RUN_STREAM: u64 = 1;
 
 /// The action-sampling noise of one rollout: one seeded stream per
 /// (rollout, env), so an env's actions do not depend on which worker steps
-/// it, nor on how many there are (the envs' own randomness is per env too),
-/// and a resumed run draws what an uninterrupted one would have.
+/// it, nor on how many there are (the envs' own randomness is per env too,
+/// and the policy's forward is row-wise), and a resumed run draws what an
+/// uninterrupted one would have. What still depends on the machine: the
+/// update's threads (two where there are two cores), whose halves sum the
+/// gradient in another order, so one core and two give the same run only
+/// to round-off.
 #[derive(Debug, Clone)]
 pub struct ActionNoise {
     streams: Vec<ChaCha8Rng>,

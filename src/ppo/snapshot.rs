@@ -7,12 +7,12 @@
 //! scales with the core count; the only shared work per update is one copy
 //! of the ~20k parameters per worker.
 
-use super::learner::{gaussian_log_probs, sample_actions, ActOutput, Learner};
+use super::acting::{gaussian_log_probs, sample_actions, ActOutput};
+use super::error::PpoError;
+use super::learner::Learner;
 use super::normalize::RunningMeanStd;
 use super::policy::Policy;
 use super::random::ActionNoise;
-use super::PpoError;
-use candle_core::{Device, Tensor};
 
 /// The acting half of a learner, frozen at one update.
 #[derive(Debug)]
@@ -29,39 +29,26 @@ pub struct ActorSnapshot {
 impl ActorSnapshot {
     /// A snapshot of `learner` as it is now.
     pub fn of(learner: &Learner, update: u64) -> Result<ActorSnapshot, PpoError> {
-        // The initial weights are overwritten at once; only shapes matter.
-        let policy = Policy::new(
-            learner.obs_dim(),
-            learner.act_dim(),
-            learner.config(),
-            learner.seed,
-        )?;
-        let mut s = ActorSnapshot {
+        let policy = learner.policy().clone();
+        Ok(ActorSnapshot {
+            log_std: policy.log_std_values(),
             policy,
             obs_rms: learner.obs_rms().clone(),
-            log_std: Vec::new(),
             norm_obs: learner.config().norm_obs,
             obs_clip: learner.config().obs_clip,
             taken_at_update: update,
-        };
-        s.refresh(learner, update)?;
-        Ok(s)
+        })
     }
 
     /// Copies the learner's current weights and statistics into this
     /// snapshot (no allocation for the weights).
     pub fn refresh(&mut self, learner: &Learner, update: u64) -> Result<(), PpoError> {
         check_same_shape(&self.policy, learner)?;
-        for ((_, dst), (_, src)) in self
-            .policy
-            .named_vars()
-            .iter()
-            .zip(learner.policy().named_vars())
-        {
-            dst.set(src.as_tensor())?;
-        }
+        self.policy
+            .theta_mut()
+            .copy_from_slice(learner.policy().theta());
         self.obs_rms.clone_from(learner.obs_rms());
-        self.log_std = self.policy.log_std_values()?;
+        self.log_std = self.policy.log_std_values();
         self.norm_obs = learner.config().norm_obs;
         self.obs_clip = learner.config().obs_clip;
         self.taken_at_update = update;
@@ -111,18 +98,12 @@ impl ActorSnapshot {
             None => None,
         };
         let norm_obs = self.normalize(obs);
-        let x = Tensor::from_slice(&norm_obs, (n, self.policy.obs_dim()), &Device::Cpu)?;
-        let mean = self
-            .policy
-            .mean(&x, false)?
-            .flatten_all()?
-            .to_vec1::<f32>()?;
-        let values = self.policy.value(&x, false)?.to_vec1::<f32>()?;
-        let (actions, log_probs) = sample_actions(&mean, &self.log_std, noise.as_deref());
+        let heads = self.policy.heads(&norm_obs, n);
+        let (actions, log_probs) = sample_actions(&heads.mean, &self.log_std, noise.as_deref());
         Ok(ActOutput {
             actions,
             log_probs,
-            values,
+            values: heads.value,
             norm_obs,
         })
     }
@@ -135,12 +116,7 @@ impl ActorSnapshot {
         actions: &[f32],
     ) -> Result<Vec<f32>, PpoError> {
         let n = self.rows(norm_obs)?;
-        let x = Tensor::from_slice(norm_obs, (n, self.policy.obs_dim()), &Device::Cpu)?;
-        let mean = self
-            .policy
-            .mean(&x, false)?
-            .flatten_all()?
-            .to_vec1::<f32>()?;
+        let mean = self.policy.heads(norm_obs, n).mean;
         if actions.len() != mean.len() {
             return Err(PpoError::Length {
                 what: "actions",
@@ -156,8 +132,7 @@ impl ActorSnapshot {
     pub fn values(&self, obs: &[f32]) -> Result<Vec<f32>, PpoError> {
         let n = self.rows(obs)?;
         let norm_obs = self.normalize(obs);
-        let x = Tensor::from_slice(&norm_obs, (n, self.policy.obs_dim()), &Device::Cpu)?;
-        Ok(self.policy.value(&x, false)?.to_vec1::<f32>()?)
+        Ok(self.policy.heads(&norm_obs, n).value)
     }
 }
 
@@ -166,7 +141,7 @@ impl ActorSnapshot {
 fn check_same_shape(mine: &Policy, learner: &Learner) -> Result<(), PpoError> {
     let same = mine.obs_dim() == learner.obs_dim()
         && mine.act_dim() == learner.act_dim()
-        && mine.named_vars().len() == learner.policy().named_vars().len();
+        && mine.theta().len() == learner.policy().theta().len();
     if same {
         Ok(())
     } else {
@@ -209,9 +184,11 @@ mod tests {
 
         // Changing the learner leaves the snapshot as it was...
         learner.observe_obs(&[5.0, 5.0, 5.0]);
-        for (_, v) in learner.policy().named_vars() {
-            v.set(&(v.as_tensor() + 0.5)?)?;
-        }
+        learner
+            .policy
+            .theta_mut()
+            .iter_mut()
+            .for_each(|x| *x += 0.5);
         assert_eq!(snap.act(&obs, None)?, mine);
         assert_ne!(learner.act(&obs, true)?.actions, mine.actions);
         // ...until it is refreshed.

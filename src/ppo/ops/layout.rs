@@ -12,10 +12,33 @@
 //! log_std                             [act_dim]
 //! ```
 //! Weights are `[out, in]` row-major, as `nn.Linear` (and the checkpoint)
-//! stores them.
+//! stores them; the blocks carry PyTorch's names (`actor.0.weight`, ...,
+//! `log_std`), so a checkpoint maps onto θ block by block.
 
-use super::policy::Policy;
-use candle_core::{Result, Tensor};
+use super::kernels::{bias_tanh_rows, tanh_backward_rows, Rows, RowsMut};
+
+/// The hidden layers' activation (the heads are linear).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Activation {
+    /// `tanh`, CleanRL's.
+    Tanh,
+}
+
+impl Activation {
+    /// `y = act(y + b)` on every row.
+    pub(crate) fn bias_act_rows(self, y: &mut RowsMut, b: &[f32]) {
+        match self {
+            Activation::Tanh => bias_tanh_rows(y, b),
+        }
+    }
+
+    /// The backward through it from its outputs `h`: `g = g * act'(h)`.
+    pub(crate) fn backward_rows(self, g: &mut RowsMut, h: Rows) {
+        match self {
+            Activation::Tanh => tanh_backward_rows(g, h),
+        }
+    }
+}
 
 /// One dense layer's place in θ.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -41,6 +64,8 @@ pub(crate) struct ParamLayout {
     pub first: Dense,
     /// Width of the actor's first layer.
     pub actor_first: usize,
+    /// The hidden layers' activation.
+    pub activation: Activation,
     /// The actor's layers after the first (the last is the mean head).
     pub actor: Vec<Dense>,
     /// The critic's layers after the first (the last is the value head).
@@ -55,12 +80,13 @@ pub(crate) struct ParamLayout {
 
 impl ParamLayout {
     /// The layout of the actor-critic with these widths (hidden lists
-    /// non-empty, as the config validates).
+    /// non-empty, as the config validates) and hidden activation.
     pub fn new(
         obs_dim: usize,
         act_dim: usize,
         actor_hidden: &[usize],
         critic_hidden: &[usize],
+        activation: Activation,
     ) -> ParamLayout {
         let widths = |hidden: &[usize], out: usize| {
             let mut w = vec![obs_dim];
@@ -118,6 +144,7 @@ impl ParamLayout {
             act_dim,
             first,
             actor_first: a1,
+            activation,
             actor,
             critic,
             log_std,
@@ -141,42 +168,6 @@ impl ParamLayout {
             .unwrap_or(0)
     }
 
-    /// θ read from the policy's variables.
-    pub fn gather(&self, policy: &Policy) -> Result<Vec<f32>> {
-        let mut theta = vec![0.0f32; self.len];
-        self.gather_into(policy, &mut theta)?;
-        Ok(theta)
-    }
-
-    /// Reads the policy's variables into `theta` (of length `len`).
-    pub fn gather_into(&self, policy: &Policy, theta: &mut [f32]) -> Result<()> {
-        let vars = policy.named_vars();
-        if vars.len() != self.named.len() || theta.len() != self.len {
-            candle_core::bail!("parameter layout does not fit the policy");
-        }
-        for ((name, off, dims), (var_name, var)) in self.named.iter().zip(&vars) {
-            if name != var_name || var.dims() != dims.as_slice() {
-                candle_core::bail!(
-                    "parameter {var_name} {:?} is not {name} {dims:?}",
-                    var.dims()
-                );
-            }
-            let data = var.as_tensor().flatten_all()?.to_vec1::<f32>()?;
-            theta[*off..*off + data.len()].copy_from_slice(&data);
-        }
-        Ok(())
-    }
-
-    /// Writes `theta` into the policy's variables.
-    pub fn scatter(&self, theta: &[f32], policy: &Policy) -> Result<()> {
-        for ((_, off, dims), (_, var)) in self.named.iter().zip(policy.named_vars()) {
-            let n: usize = dims.iter().product();
-            let t = Tensor::from_slice(&theta[*off..*off + n], dims.as_slice(), var.device())?;
-            var.set(&t)?;
-        }
-        Ok(())
-    }
-
     /// The block of a flat buffer (θ or an Adam moment) holding checkpoint
     /// tensor `i`.
     pub fn block<'a>(&self, flat: &'a [f32], i: usize) -> &'a [f32] {
@@ -194,20 +185,27 @@ impl ParamLayout {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ppo::PpoConfig;
 
     #[test]
-    fn blocks_tile_theta_and_round_trip_the_policy() -> Result<()> {
-        let config = PpoConfig {
-            actor_hidden: vec![6, 5],
-            critic_hidden: vec![7],
-            ..PpoConfig::default()
-        };
-        let policy = Policy::new(4, 3, &config, 2)?;
-        let layout = ParamLayout::new(4, 3, &config.actor_hidden, &config.critic_hidden);
+    fn blocks_tile_theta_in_checkpoint_order() {
+        let layout = ParamLayout::new(4, 3, &[6, 5], &[7], Activation::Tanh);
         let names: Vec<&str> = layout.named.iter().map(|(n, _, _)| n.as_str()).collect();
-        let want: Vec<String> = policy.named_vars().into_iter().map(|(n, _)| n).collect();
-        assert_eq!(names, want);
+        assert_eq!(
+            names,
+            [
+                "actor.0.weight",
+                "actor.0.bias",
+                "actor.2.weight",
+                "actor.2.bias",
+                "actor.4.weight",
+                "actor.4.bias",
+                "critic.0.weight",
+                "critic.0.bias",
+                "critic.2.weight",
+                "critic.2.bias",
+                "log_std"
+            ]
+        );
         // Every element of θ belongs to exactly one tensor.
         let mut owner = vec![0usize; layout.len];
         for (i, (_, off, dims)) in layout.named.iter().enumerate() {
@@ -224,14 +222,12 @@ mod tests {
             6 * 4,
             "critic.0.weight follows actor.0.weight"
         );
-
-        let theta = layout.gather(&policy)?;
-        let other = Policy::new(4, 3, &config, 3)?;
-        layout.scatter(&theta, &other)?;
-        for ((_, a), (_, b)) in policy.named_vars().iter().zip(other.named_vars()) {
-            let (a, b) = (a.as_tensor().flatten_all()?, b.as_tensor().flatten_all()?);
-            assert_eq!(a.to_vec1::<f32>()?, b.to_vec1::<f32>()?);
-        }
-        Ok(())
+        // A block reads and writes its own part of a flat buffer.
+        let mut flat: Vec<f32> = (0..layout.len).map(|i| i as f32).collect();
+        layout
+            .block_mut(&mut flat, 10)
+            .copy_from_slice(&[-1.0, -2.0, -3.0]);
+        assert_eq!(layout.block(&flat, 10), [-1.0, -2.0, -3.0]);
+        assert_eq!(layout.named[10].2, vec![1, 3]);
     }
 }

@@ -1,5 +1,7 @@
-//! The whole actor-critic as ONE candle op: `(obs [m, obs_dim], θ [P]) ->
-//! heads [m, 2·act_dim + 1]`, each row `[mean | log_std | value]`, with a
+//! The whole actor-critic on θ: `(obs [m, obs_dim], θ [P]) -> heads [m,
+//! 2·act_dim + 1]`, each row `[mean | log_std | value]`. One forward
+//! ([`forward`], the network's only definition in code, from the layout):
+//! acting calls it directly, and learning calls it as ONE candle op with a
 //! hand-written backward giving the gradient of θ in one flat tensor.
 //!
 //! Why one op: built from candle ops, a minibatch of the 64x64 networks is
@@ -15,13 +17,23 @@
 //! log-std is state-independent: the op repeats it on every row, and its
 //! gradient is the column sum.
 
-use super::kernels::{
-    bias_add_rows, bias_tanh_rows, column_sums, tanh_backward_rows, Rows, RowsMut,
-};
+use super::kernels::{bias_add_rows, column_sums, dots, Rows, RowsMut};
 use super::layout::{Dense, ParamLayout};
 use super::matmul::{matmul_nn, matmul_nt, matmul_tn};
 use candle_core::{CpuStorage, CustomOp2, Layout, Result, Shape, Storage, Tensor};
 use std::sync::{Arc, Mutex};
+
+/// How the forward's matrix products run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Products {
+    /// Each output row by dot products of its own input row: a row's heads
+    /// do not depend on the rows beside it (acting: an env's action is the
+    /// same whichever worker's batch it is in).
+    RowWise,
+    /// Blocked products where the shapes pay for it (`matmul.rs`): the
+    /// update's minibatches.
+    Blocked,
+}
 
 /// Activations of one forward, kept for its backward, and the backward's
 /// scratch; reused across minibatches through a [`WorkspacePool`].
@@ -57,9 +69,19 @@ fn resize(v: &mut Vec<f32>, n: usize) {
     }
 }
 
-/// The f32 slice of a contiguous tensor's storage.
-fn contiguous<'a>(op: &str, s: &'a CpuStorage, l: &Layout) -> Result<&'a [f32]> {
-    super::fused::f32_slice(op, s, l)
+/// The contiguous f32 slice of a custom op's input, or an error naming it.
+pub(crate) fn contiguous<'a>(
+    op: &str,
+    storage: &'a CpuStorage,
+    layout: &Layout,
+) -> Result<&'a [f32]> {
+    let CpuStorage::F32(data) = storage else {
+        candle_core::bail!("{op}: only f32 tensors are supported");
+    };
+    match layout.contiguous_offsets() {
+        Some((start, end)) => Ok(&data[start..end]),
+        None => candle_core::bail!("{op}: input must be contiguous"),
+    }
 }
 
 /// Runs `f` on the f32 data of a contiguous tensor.
@@ -71,17 +93,34 @@ pub(crate) fn with_data<R>(t: &Tensor, f: impl FnOnce(&[f32]) -> Result<R>) -> R
     }
 }
 
-/// The forward: heads written to `heads`, activations to `ws`.
-fn forward(layout: &ParamLayout, x: Rows, theta: &[f32], ws: &mut Workspace, heads: &mut [f32]) {
+/// `c = a wᵀ` as `products` says.
+fn product(products: Products, a: Rows, w: Rows, c: &mut RowsMut) {
+    match products {
+        Products::RowWise => dots(a, w, c),
+        Products::Blocked => matmul_nt(a, w, c),
+    }
+}
+
+/// The network: heads of the observation rows `x` under `theta` written to
+/// `heads` (`[m, heads_width]`), the hidden activations to `ws` (what the
+/// backward reads).
+pub(crate) fn forward(
+    layout: &ParamLayout,
+    products: Products,
+    x: Rows,
+    theta: &[f32],
+    ws: &mut Workspace,
+    heads: &mut [f32],
+) {
     let m = x.rows;
     let (ad, hw) = (layout.act_dim, layout.heads_width());
-    let f = layout.first;
+    let (f, act) = (layout.first, layout.activation);
     ws.rows = m;
     resize(&mut ws.first, m * f.out);
     {
         let mut first = RowsMut::dense(&mut ws.first, m, f.out);
-        matmul_nt(x, weight(theta, f), &mut first);
-        bias_tanh_rows(&mut first, &theta[f.b..f.b + f.out]);
+        product(products, x, weight(theta, f), &mut first);
+        act.bias_act_rows(&mut first, &theta[f.b..f.b + f.out]);
     }
     let a1 = layout.actor_first;
     let nets = [
@@ -97,13 +136,13 @@ fn forward(layout: &ParamLayout, x: Rows, theta: &[f32], ws: &mut Workspace, hea
         for (d, h) in inner.iter().zip(hidden.iter_mut()) {
             resize(h, m * d.out);
             let mut out = RowsMut::dense(h, m, d.out);
-            matmul_nt(input, weight(theta, *d), &mut out);
-            bias_tanh_rows(&mut out, &theta[d.b..d.b + d.out]);
+            product(products, input, weight(theta, *d), &mut out);
+            act.bias_act_rows(&mut out, &theta[d.b..d.b + d.out]);
             input = Rows::dense(h, m, d.out);
         }
         if let Some(d) = last {
             let mut out = RowsMut::new(&mut heads[head_cols.start..], m, d.out, hw);
-            matmul_nt(input, weight(theta, *d), &mut out);
+            product(products, input, weight(theta, *d), &mut out);
             bias_add_rows(&mut out, &theta[d.b..d.b + d.out]);
         }
     }
@@ -179,7 +218,7 @@ fn backward(
                 RowsMut::dense(&mut next_buf[..m * d.inp], m, d.inp)
             };
             matmul_nn(dz, weight(theta, *d), &mut target);
-            tanh_backward_rows(&mut target, input);
+            layout.activation.backward_rows(&mut target, input);
             cur = 1 - cur;
         }
     }
@@ -255,7 +294,14 @@ impl CustomOp2 for PolicyHeads {
             .lock()
             .map_err(|_| candle_core::Error::Msg("policy heads: workspace poisoned".into()))?;
         let xv = Rows::dense(x, m, self.layout.obs_dim);
-        forward(&self.layout, xv, theta, &mut ws, &mut heads);
+        forward(
+            &self.layout,
+            Products::Blocked,
+            xv,
+            theta,
+            &mut ws,
+            &mut heads,
+        );
         Ok((CpuStorage::F32(heads), Shape::from((m, hw))))
     }
 
@@ -312,8 +358,8 @@ pub(crate) fn policy_heads(
 
 #[cfg(test)]
 mod tests {
+    use super::super::layout::Activation;
     use super::*;
-    use crate::ppo::{Policy, PpoConfig};
     use candle_core::{Device, Var};
 
     fn max_diff(a: &[f32], b: &[f32]) -> f32 {
@@ -324,12 +370,12 @@ mod tests {
     }
 
     /// Heads and every parameter's gradient against the plain candle path
-    /// (candle-nn layers, candle's tanh and autodiff), on random weights,
-    /// biases, inputs and upstream gradients of several shapes (thin and
-    /// blocked products, one and three hidden layers, unequal nets).
+    /// (`matmul`, `broadcast_add`, candle's tanh and autodiff, one variable
+    /// per checkpoint tensor), on random weights, biases, inputs and
+    /// upstream gradients of several shapes (thin and blocked products, one
+    /// and three hidden layers, unequal nets); both product paths.
     #[test]
     fn matches_the_plain_candle_networks() -> Result<()> {
-        use candle_nn::Module;
         let dev = Device::Cpu;
         let shapes = [
             (37, 88, vec![64, 64], vec![64, 64], 4),
@@ -338,53 +384,80 @@ mod tests {
             (9, 12, vec![32], vec![9, 9], 1),
         ];
         for (m, od, actor_hidden, critic_hidden, ad) in shapes {
-            let config = PpoConfig {
-                actor_hidden,
-                critic_hidden,
-                ..PpoConfig::default()
-            };
-            let policy = Policy::new(od, ad, &config, 3)?;
-            for (_, v) in policy.named_vars() {
-                v.set(&Tensor::randn(0f32, 0.5, v.shape(), &dev)?)?;
-            }
             let layout = Arc::new(ParamLayout::new(
                 od,
                 ad,
-                &config.actor_hidden,
-                &config.critic_hidden,
+                &actor_hidden,
+                &critic_hidden,
+                Activation::Tanh,
             ));
+            let theta = Tensor::randn(0f32, 0.5, layout.len, &dev)?.to_vec1::<f32>()?;
+            // One variable per checkpoint tensor, holding θ's block.
+            let vars = layout
+                .named
+                .iter()
+                .enumerate()
+                .map(|(i, (name, _, dims))| {
+                    let v = Var::from_slice(layout.block(&theta, i), dims.as_slice(), &dev)?;
+                    Ok((name.clone(), v))
+                })
+                .collect::<Result<Vec<_>>>()?;
             let x = Tensor::randn(0f32, 1.0, (m, od), &dev)?;
             let upstream = Tensor::randn(0f32, 1.0, (m, 2 * ad + 1), &dev)?;
 
-            // Plain candle: Linear, tanh, broadcast log_std, cat.
-            let run = |mlp: &crate::ppo::Mlp| -> Result<Tensor> {
+            // Plain candle: x wᵀ + b, tanh between layers, broadcast log_std, cat.
+            let net = |prefix: &str| -> Result<Tensor> {
+                let layers: Vec<&Var> = vars
+                    .iter()
+                    .filter(|(n, _)| n.starts_with(prefix))
+                    .map(|(_, v)| v)
+                    .collect();
                 let mut h = x.clone();
-                for (i, layer) in mlp.layers.iter().enumerate() {
-                    h = layer.forward(&h)?;
-                    if i + 1 < mlp.layers.len() {
+                for (k, wb) in layers.chunks(2).enumerate() {
+                    h = h
+                        .matmul(&wb[0].as_tensor().t()?)?
+                        .broadcast_add(wb[1].as_tensor())?;
+                    if k + 1 < layers.len() / 2 {
                         h = h.tanh()?;
                     }
                 }
                 Ok(h)
             };
-            let log_std = policy.log_std.as_tensor().broadcast_as((m, ad))?;
-            let reference = Tensor::cat(&[run(&policy.actor)?, log_std, run(&policy.critic)?], 1)?;
+            let Some((_, log_std)) = vars.last() else {
+                panic!("no log_std");
+            };
+            let log_std = log_std.as_tensor().broadcast_as((m, ad))?;
+            let reference = Tensor::cat(&[net("actor.")?, log_std, net("critic.")?], 1)?;
             let ref_grads = (&reference * &upstream)?.sum_all()?.backward()?;
+            let reference = reference.flatten_all()?.to_vec1::<f32>()?;
 
-            let theta = Var::from_vec(layout.gather(&policy)?, layout.len, &dev)?;
+            let theta_var = Var::from_vec(theta.clone(), layout.len, &dev)?;
             let pool = WorkspacePool::default();
-            let heads = policy_heads(&x, theta.as_tensor(), &layout, &pool)?;
-            let d = max_diff(
-                &heads.flatten_all()?.to_vec1()?,
-                &reference.flatten_all()?.to_vec1()?,
-            );
+            let heads = policy_heads(&x, theta_var.as_tensor(), &layout, &pool)?;
+            let d = max_diff(&heads.flatten_all()?.to_vec1()?, &reference);
             assert!(d < 1e-5, "heads differ by {d} (m {m}, obs {od})");
+            // Acting's row-wise products give the same heads.
+            let mut row_wise = vec![0.0; m * layout.heads_width()];
+            let xs = x.flatten_all()?.to_vec1::<f32>()?;
+            let mut ws = Workspace::default();
+            let rows = Rows::dense(&xs, m, od);
+            forward(
+                &layout,
+                Products::RowWise,
+                rows,
+                &theta,
+                &mut ws,
+                &mut row_wise,
+            );
+            let d = max_diff(&row_wise, &reference);
+            assert!(d < 1e-5, "row-wise heads differ by {d} (m {m}, obs {od})");
+
             let grads = (&heads * &upstream)?.sum_all()?.backward()?;
-            let Some(g) = grads.get(theta.as_tensor()) else {
+            let Some(g) = grads.get(theta_var.as_tensor()) else {
                 panic!("no gradient for θ");
             };
             let g = g.to_vec1::<f32>()?;
-            for (i, (name, var)) in policy.named_vars().iter().enumerate() {
+            for (i, (name, var)) in vars.iter().enumerate() {
                 let Some(r) = ref_grads.get(var.as_tensor()) else {
                     panic!("no reference gradient for {name}");
                 };
@@ -396,6 +469,41 @@ mod tests {
             // The workspace went back to the pool with the graph.
             drop((heads, grads));
             assert_eq!(pool.lock().map(|p| p.len()).unwrap_or(0), 1);
+        }
+        Ok(())
+    }
+
+    /// Acting's property: with row-wise products a row's heads are the same
+    /// bit for bit whatever rows share its batch.
+    #[test]
+    fn row_wise_heads_do_not_depend_on_the_batch() -> Result<()> {
+        let (od, ad) = (88, 4);
+        let layout = ParamLayout::new(od, ad, &[64, 64], &[64, 64], Activation::Tanh);
+        let dev = Device::Cpu;
+        let theta = Tensor::randn(0f32, 0.3, layout.len, &dev)?.to_vec1::<f32>()?;
+        let m = 37;
+        let xs = Tensor::randn(0f32, 1.0, (m, od), &dev)?
+            .flatten_all()?
+            .to_vec1::<f32>()?;
+        let hw = layout.heads_width();
+        let run = |rows: std::ops::Range<usize>| {
+            let n = rows.len();
+            let mut heads = vec![0.0; n * hw];
+            let x = Rows::dense(&xs[rows.start * od..rows.end * od], n, od);
+            forward(
+                &layout,
+                Products::RowWise,
+                x,
+                &theta,
+                &mut Workspace::default(),
+                &mut heads,
+            );
+            heads
+        };
+        let all = run(0..m);
+        for part in [0..1, 3..11, 11..37, 20..29] {
+            let alone = run(part.clone());
+            assert_eq!(alone, all[part.start * hw..part.end * hw], "rows {part:?}");
         }
         Ok(())
     }

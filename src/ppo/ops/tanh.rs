@@ -1,4 +1,5 @@
-//! A fast, exp-based tanh for candle on CPU, with its own backward pass.
+//! A fast, exp-based tanh (and the exp it is made of) for the networks'
+//! loops on CPU.
 //!
 //! candle's `Tensor::tanh` calls libm's `tanhf` per element (~40 ns here),
 //! while libm's `expf` costs ~5 ns and the branch-free polynomial exp below
@@ -12,12 +13,8 @@
 //!
 //! A formula built from candle tensor ops would not do: it costs 4-5 passes
 //! and its backward computes `0 * inf = NaN` once `exp` overflows (|x| > 44).
-//! So this is a candle `CustomOp1` whose backward is a second fused op,
-//! `grad * (1 - y^2)` from the saved output `y`: one pass each way. The
-//! networks use the same math fused with the bias add (`fused.rs`).
-
-use super::fused::{f32_slice, TanhGrad};
-use candle_core::{CpuStorage, CustomOp1, Layout, Result, Shape, Tensor};
+//! The networks apply it fused with the bias add (`kernels.rs`), and its
+//! derivative `1 - y^2` comes from the saved output `y`: one pass each way.
 
 /// `exp(x)` for f32 without libm: Cody-Waite range reduction and Cephes'
 /// degree-5 polynomial (about 1 ulp), branch-free so that loops over
@@ -64,37 +61,10 @@ pub fn tanh_f32(x: f32) -> f32 {
     }
 }
 
-/// Applies the fast tanh to a tensor (any shape, f32), differentiably.
-pub fn fast_tanh(x: &Tensor) -> Result<Tensor> {
-    x.contiguous()?.apply_op1(FastTanh)
-}
-
-/// Forward op: `y = tanh(x)`.
-struct FastTanh;
-
-impl CustomOp1 for FastTanh {
-    fn name(&self) -> &'static str {
-        "fast-tanh"
-    }
-
-    fn cpu_fwd(&self, storage: &CpuStorage, layout: &Layout) -> Result<(CpuStorage, Shape)> {
-        let xs = f32_slice(self.name(), storage, layout)?;
-        let ys: Vec<f32> = xs.iter().map(|&x| tanh_f32(x)).collect();
-        Ok((CpuStorage::F32(ys), layout.shape().clone()))
-    }
-
-    fn bwd(&self, _arg: &Tensor, res: &Tensor, grad_res: &Tensor) -> Result<Option<Tensor>> {
-        let grad = res
-            .contiguous()?
-            .apply_op2_no_bwd(&grad_res.contiguous()?, &TanhGrad)?;
-        Ok(Some(grad))
-    }
-}
-
 #[cfg(test)]
 mod tests {
+    use super::super::kernels::{tanh_backward_rows, Rows, RowsMut};
     use super::*;
-    use candle_core::{Device, Var};
 
     fn samples() -> Vec<f32> {
         let mut xs: Vec<f32> = (-4000..=4000).map(|i| i as f32 * 0.005).collect();
@@ -151,45 +121,20 @@ mod tests {
     }
 
     #[test]
-    fn tensor_op_and_gradient_match_candle_tanh() -> Result<()> {
-        let dev = Device::Cpu;
+    fn its_derivative_from_the_output_is_finite_and_exact() {
+        // What the networks' backward uses: g * (1 - y^2) from y = tanh(x),
+        // finite where exp overflows and 1 - tanh^2 within 1e-6.
         let xs = samples();
         let n = xs.len();
-        let x = Var::from_vec(xs.clone(), (n,), &dev)?;
-        // Weight the outputs so each element's gradient is distinct.
+        let ys: Vec<f32> = xs.iter().map(|&x| tanh_f32(x)).collect();
         let ws: Vec<f32> = (0..n).map(|i| 1.0 + (i % 7) as f32).collect();
-        let w = Tensor::from_vec(ws.clone(), (n,), &dev)?;
-
-        let y_fast = fast_tanh(x.as_tensor())?;
-        let g_fast = (&y_fast * &w)?.sum_all()?.backward()?;
-        let y_ref = x.as_tensor().tanh()?;
-        let g_ref = (&y_ref * &w)?.sum_all()?.backward()?;
-
-        let yf = y_fast.to_vec1::<f32>()?;
-        let yr = y_ref.to_vec1::<f32>()?;
-        let gf = g_fast.get(x.as_tensor()).map(|g| g.to_vec1::<f32>());
-        let gr = g_ref.get(x.as_tensor()).map(|g| g.to_vec1::<f32>());
-        let (Some(gf), Some(gr)) = (gf, gr) else {
-            panic!("no gradient for x");
-        };
-        let (gf, gr) = (gf?, gr?);
-        for i in 0..n {
-            assert!((yf[i] - yr[i]).abs() <= 2e-7, "y at x={}", xs[i]);
-            assert!(gf[i].is_finite(), "gradient at x={} is {}", xs[i], gf[i]);
-            assert!(
-                (gf[i] - gr[i]).abs() <= 1e-5 * ws[i],
-                "grad at x={}: {} vs {}",
-                xs[i],
-                gf[i],
-                gr[i]
-            );
-        }
-        // The derivative 1 - tanh^2 itself, against the analytic value.
-        for (i, &x) in xs.iter().enumerate().filter(|(_, x)| x.abs() < 5.0) {
+        let mut g = ws.clone();
+        tanh_backward_rows(&mut RowsMut::dense(&mut g, 1, n), Rows::dense(&ys, 1, n));
+        for (i, &x) in xs.iter().enumerate() {
+            assert!(g[i].is_finite(), "gradient at x={x} is {}", g[i]);
             let d = 1.0 - (x as f64).tanh().powi(2);
             let wi = ws[i] as f64;
-            assert!((gf[i] as f64 - wi * d).abs() < 1e-6 * wi, "d/dx at {x}");
+            assert!((g[i] as f64 - wi * d).abs() < 1e-6 * wi, "d/dx at {x}");
         }
-        Ok(())
     }
 }

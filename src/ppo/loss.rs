@@ -1,6 +1,14 @@
-//! CleanRL's PPO loss as ONE candle op: `(heads [m, 2·act_dim + 1], batch
-//! [m, act_dim + 4]) -> [total, policy, value, entropy]`, with a
-//! hand-written backward to the heads.
+//! CleanRL's PPO losses of a minibatch, row by row, as its page states
+//! them: with `ratio = exp(new log-prob - old log-prob)`,
+//! ```text
+//! pg_loss = mean(max(-A ratio, -A clamp(ratio, 1 - clip_coef, 1 + clip_coef)))
+//! v_loss  = 0.5 mean(max((V - R)^2, (V_old + clamp(V - V_old, ±clip_coef) - R)^2))
+//!           (0.5 mean((V - R)^2) without clip_vloss)
+//! entropy = mean(Σ log_std + act_dim (0.5 + 0.5 ln 2π))
+//! loss    = pg_loss - ent_coef entropy + vf_coef v_loss
+//! ```
+//! and their derivative with respect to each row's heads `[mean | log_std |
+//! value]`; `ops::row_loss` runs them as one candle op.
 //!
 //! A `batch` row is `[action (act_dim) | old log-prob | advantage | return
 //! | old value]`: the ratio is taken against the log-probability of the
@@ -8,16 +16,13 @@
 //!
 //! Means are over `rows_total` rows, so the losses of a minibatch's parts
 //! (the data-parallel update's halves) add up to the whole minibatch's.
-//! The op computes what the candle op chain of `learner.rs` before it did
-//! (`tests` compares them), in one pass per row instead of ~35 ops; where
-//! the chain's `minimum`/`maximum` meet a tie, the gradient is split
-//! evenly as candle's backward splits it.
+//! This computes what the candle op chain of the learner before it did
+//! (`tests` compares them), in the chain's f32 order; where the chain's
+//! `minimum`/`maximum` meet a tie, the gradient is split evenly as candle's
+//! backward splits it.
 
-use super::kernels::Rows;
-use candle_core::{CpuStorage, CustomOp2, Layout, Result, Shape, Tensor};
-
-/// `0.5 * ln(2 pi)`, the Gaussian log-density constant per dimension.
-pub(crate) const HALF_LN_2PI: f64 = 0.918_938_533_204_672_7;
+use super::acting::HALF_LN_2PI;
+use super::ops::{RowLoss, Rows, RowsMut};
 
 /// Column of a batch row after the actions: old log-prob, advantage,
 /// return, old value.
@@ -152,110 +157,61 @@ fn row_terms(
     (surr_min as f64, v_term as f64, ent_term)
 }
 
-/// The op.
-struct PpoLoss(LossConfig);
-
-impl PpoLoss {
-    fn views<'a>(
-        &self,
-        s1: &'a CpuStorage,
-        l1: &Layout,
-        s2: &'a CpuStorage,
-        l2: &Layout,
-    ) -> Result<(Rows<'a>, Rows<'a>)> {
-        let ad = self.0.act_dim;
-        let (m, hw) = l1.shape().dims2()?;
-        let (m2, bw) = l2.shape().dims2()?;
-        if hw != 2 * ad + 1 || m2 != m || bw != ad + BATCH_EXTRA {
-            candle_core::bail!(
-                "ppo loss: heads {:?} and batch {:?} do not fit {ad} actions",
-                l1.shape(),
-                l2.shape()
-            );
-        }
-        let heads = super::fused::f32_slice(self.name(), s1, l1)?;
-        let batch = super::fused::f32_slice(self.name(), s2, l2)?;
-        Ok((Rows::dense(heads, m, hw), Rows::dense(batch, m, bw)))
-    }
-}
-
-impl CustomOp2 for PpoLoss {
-    fn name(&self) -> &'static str {
-        "ppo-loss"
+impl RowLoss for LossConfig {
+    fn widths(&self) -> (usize, usize) {
+        (2 * self.act_dim + 1, self.act_dim + BATCH_EXTRA)
     }
 
-    fn cpu_fwd(
-        &self,
-        s1: &CpuStorage,
-        l1: &Layout,
-        s2: &CpuStorage,
-        l2: &Layout,
-    ) -> Result<(CpuStorage, Shape)> {
-        let c = &self.0;
-        let (heads, batch) = self.views(s1, l1, s2, l2)?;
-        let mut z = vec![0.0f32; c.act_dim];
+    /// `[total, policy, value, entropy]`.
+    fn forward(&self, heads: Rows, batch: Rows) -> Vec<f32> {
+        let mut z = vec![0.0f32; self.act_dim];
         let (mut pg, mut v, mut e) = (0.0f64, 0.0f64, 0.0f64);
         for i in 0..heads.rows {
-            let (a, b, d) = row_terms(c, heads.row(i), batch.row(i), &mut z, None);
+            let (a, b, d) = row_terms(self, heads.row(i), batch.row(i), &mut z, None);
             pg += a;
             v += b;
             e += d;
         }
-        let n = c.rows_total as f64;
+        let n = self.rows_total as f64;
         let (pg, v, e) = (-pg / n, 0.5 * v / n, e / n);
-        let total = pg + c.vf_coef * v - c.ent_coef * e;
-        let out = vec![total as f32, pg as f32, v as f32, e as f32];
-        Ok((CpuStorage::F32(out), Shape::from(4)))
+        let total = pg + self.vf_coef * v - self.ent_coef * e;
+        vec![total as f32, pg as f32, v as f32, e as f32]
     }
 
-    fn bwd(
-        &self,
-        heads: &Tensor,
-        batch: &Tensor,
-        _res: &Tensor,
-        grad_res: &Tensor,
-    ) -> Result<(Option<Tensor>, Option<Tensor>)> {
-        let c = &self.0;
-        let g = grad_res.to_vec1::<f32>()?;
-        let [g_total, g_pg, g_v, g_e] = g[..] else {
-            candle_core::bail!("ppo loss: upstream gradient of {} values", g.len());
+    fn backward(&self, heads: Rows, batch: Rows, upstream: &[f32], grad: &mut RowsMut) {
+        let [g_total, g_pg, g_v, g_e] = upstream[..] else {
+            // The op's output has four values, so its gradient has too.
+            return;
         };
         let weights = [
             g_total + g_pg,
-            c.vf_coef as f32 * g_total + g_v,
-            -(c.ent_coef as f32) * g_total + g_e,
+            self.vf_coef as f32 * g_total + g_v,
+            -(self.ent_coef as f32) * g_total + g_e,
         ];
-        let (m, hw) = heads.dims2()?;
-        let mut out = vec![0.0f32; m * hw];
-        let mut z = vec![0.0f32; c.act_dim];
-        let heads_c = heads.contiguous()?;
-        let batch_c = batch.contiguous()?;
-        super::heads_op::with_data(&heads_c, |hd| {
-            super::heads_op::with_data(&batch_c, |bd| {
-                let bw = c.act_dim + BATCH_EXTRA;
-                for (i, g_row) in out.chunks_exact_mut(hw).enumerate() {
-                    let (h, b) = (&hd[i * hw..(i + 1) * hw], &bd[i * bw..(i + 1) * bw]);
-                    row_terms(c, h, b, &mut z, Some((g_row, weights)));
-                }
-                Ok(())
-            })
-        })?;
-        Ok((Some(Tensor::from_vec(out, (m, hw), heads.device())?), None))
+        let mut z = vec![0.0f32; self.act_dim];
+        for i in 0..heads.rows {
+            let g_row = grad.row_mut(i);
+            row_terms(
+                self,
+                heads.row(i),
+                batch.row(i),
+                &mut z,
+                Some((g_row, weights)),
+            );
+        }
     }
-}
 
-/// `[total, policy, value, entropy]` losses of `heads` on `batch`;
-/// differentiable with respect to `heads`.
-pub(crate) fn ppo_loss(heads: &Tensor, batch: &Tensor, config: LossConfig) -> Result<Tensor> {
-    heads
-        .contiguous()?
-        .apply_op2(&batch.contiguous()?, PpoLoss(config))
+    /// `[approx KL sum, clipped count]`.
+    fn diagnostics(&self, heads: Rows, batch: Rows) -> Vec<f64> {
+        let (kl, clipped) = ratio_stats(self, heads, batch);
+        vec![kl, clipped as f64]
+    }
 }
 
 /// For diagnostics: the sum over rows of the approx KL `(r - 1) - ln r`
 /// and the count of ratios outside `1 ± clip_coef`, from the same f32
 /// log-ratio the loss uses.
-pub(crate) fn ratio_stats(c: &LossConfig, heads: Rows, batch: Rows) -> (f64, usize) {
+fn ratio_stats(c: &LossConfig, heads: Rows, batch: Rows) -> (f64, usize) {
     let mut z = vec![0.0f32; c.act_dim];
     let (mut kl, mut clipped) = (0.0f64, 0usize);
     for i in 0..heads.rows {
@@ -272,7 +228,8 @@ pub(crate) fn ratio_stats(c: &LossConfig, heads: Rows, batch: Rows) -> (f64, usi
 #[cfg(test)]
 mod tests {
     use super::*;
-    use candle_core::{Device, Var};
+    use crate::ppo::ops::row_loss;
+    use candle_core::{Device, Result, Tensor, Var};
 
     /// The candle op chain the learner used before this op (the reference).
     fn reference(
@@ -342,7 +299,7 @@ mod tests {
                 ent_coef: 0.01,
             };
             let (heads, batch) = random_inputs(m, ad, &dev)?;
-            let ours = ppo_loss(heads.as_tensor(), &batch, c)?;
+            let ours = row_loss(heads.as_tensor(), &batch, &c)?;
             let (rt, rp, rv, re) = reference(heads.as_tensor(), &batch, &c)?;
             let want = [
                 rt.to_scalar::<f32>()?,
