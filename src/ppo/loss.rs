@@ -45,18 +45,55 @@ pub(crate) struct LossConfig {
     pub ent_coef: f64,
 }
 
+/// Per-row scratch: `z = (a - mean) / std` per action dimension and the
+/// `1 / std` it used, kept while rows share their log-std (the policy's is
+/// state-independent, so every row of a minibatch does): one `exp` per
+/// dimension per minibatch instead of per row.
+struct Scratch {
+    z: Vec<f32>,
+    inv_std: Vec<f32>,
+    /// The log-std `inv_std` belongs to, as bits (`None` before the first).
+    log_std: Option<Vec<u32>>,
+}
+
+impl Scratch {
+    fn new(act_dim: usize) -> Scratch {
+        Scratch {
+            z: vec![0.0; act_dim],
+            inv_std: vec![0.0; act_dim],
+            log_std: None,
+        }
+    }
+
+    /// `exp(-log_std)` per dimension, computed only when it changed.
+    #[inline]
+    fn inv_std(&mut self, log_std: &[f32]) {
+        let same = self
+            .log_std
+            .as_ref()
+            .is_some_and(|bits| log_std.iter().zip(bits).all(|(x, &b)| x.to_bits() == b));
+        if !same {
+            let bits = self.log_std.get_or_insert_with(|| vec![0; log_std.len()]);
+            for ((inv, b), &l) in self.inv_std.iter_mut().zip(bits.iter_mut()).zip(log_std) {
+                *inv = (-l).exp();
+                *b = l.to_bits();
+            }
+        }
+    }
+}
+
 /// One row's log-probability of its action and log-ratio, computed in f32
-/// in the candle chain's order; also returns `z` per action dimension
-/// (written to `z`).
+/// in the candle chain's order; also fills `s.z` per action dimension.
 #[inline]
-fn log_ratio(c: &LossConfig, head: &[f32], row: &[f32], z: &mut [f32]) -> f32 {
+fn log_ratio(c: &LossConfig, head: &[f32], row: &[f32], s: &mut Scratch) -> f32 {
     let ad = c.act_dim;
     let (mean, log_std) = (&head[..ad], &head[ad..2 * ad]);
+    s.inv_std(log_std);
     let mut sq = 0.0f32;
     let mut ls_sum = 0.0f32;
     for j in 0..ad {
-        z[j] = (row[j] - mean[j]) * (-log_std[j]).exp();
-        sq += z[j] * z[j];
+        s.z[j] = (row[j] - mean[j]) * s.inv_std[j];
+        sq += s.z[j] * s.z[j];
         ls_sum += log_std[j];
     }
     let new_logp = sq * -0.5 + (-(ad as f64) * HALF_LN_2PI) as f32 - ls_sum;
@@ -96,18 +133,29 @@ fn clamp_slope(x: f32, lo: f32, hi: f32) -> f32 {
     up * down
 }
 
-/// Per-row terms: (surrogate term, value term, entropy term), and when
-/// `grad` is given, the row's gradient with respect to its head for the
-/// weights `(w_pg, w_v, w_e)` of the three means.
+/// One row's terms.
+struct Terms {
+    /// The clipped surrogate, the value term, the entropy term.
+    pg: f64,
+    v: f64,
+    e: f64,
+    /// The log-ratio they came from.
+    log_ratio: f32,
+}
+
+/// Per-row terms, and when `grad` is given, the row's gradient with
+/// respect to its head for the weights `(w_pg, w_v, w_e)` of the three
+/// means.
 fn row_terms(
     c: &LossConfig,
     head: &[f32],
     row: &[f32],
-    z: &mut [f32],
+    s: &mut Scratch,
     grad: Option<(&mut [f32], [f32; 3])>,
-) -> (f64, f64, f64) {
+) -> Terms {
     let ad = c.act_dim;
-    let lr = log_ratio(c, head, row, z);
+    let lr = log_ratio(c, head, row, s);
+    let z = &s.z;
     let ratio = lr.exp();
     let (lo, hi) = ((1.0 - c.clip_coef) as f32, (1.0 + c.clip_coef) as f32);
     let adv = row[ad + ADVANTAGE];
@@ -138,8 +186,7 @@ fn row_terms(
         let d_ratio = d_surr_min * (share * adv + (1.0 - share) * adv * clamp_slope(ratio, lo, hi));
         let d_logp = d_ratio * ratio;
         for j in 0..ad {
-            let inv_std = (-head[ad + j]).exp();
-            g[j] = d_logp * z[j] * inv_std;
+            g[j] = d_logp * z[j] * s.inv_std[j];
             g[ad + j] = d_logp * (z[j] * z[j] - 1.0) + w_e * inv_m;
         }
         // v = 0.5 * mean(v_term).
@@ -154,7 +201,25 @@ fn row_terms(
             }
         };
     }
-    (surr_min as f64, v_term as f64, ent_term)
+    Terms {
+        pg: surr_min as f64,
+        v: v_term as f64,
+        e: ent_term,
+        log_ratio: lr,
+    }
+}
+
+impl LossConfig {
+    /// The weights of the three means for the upstream gradient of the
+    /// outputs `[total, policy, value, entropy]`.
+    fn weights(&self, upstream: [f32; 4]) -> [f32; 3] {
+        let [g_total, g_pg, g_v, g_e] = upstream;
+        [
+            g_total + g_pg,
+            self.vf_coef as f32 * g_total + g_v,
+            -(self.ent_coef as f32) * g_total + g_e,
+        ]
+    }
 }
 
 impl RowLoss for LossConfig {
@@ -162,20 +227,38 @@ impl RowLoss for LossConfig {
         (2 * self.act_dim + 1, self.act_dim + BATCH_EXTRA)
     }
 
-    /// `[total, policy, value, entropy]`.
-    fn forward(&self, heads: Rows, batch: Rows) -> Vec<f32> {
-        let mut z = vec![0.0f32; self.act_dim];
+    /// `[total, policy, value, entropy]`, with `total`'s gradient and the
+    /// diagnostics `[approx KL sum, clipped count]` on the same pass (the
+    /// approx KL is `(r - 1) - ln r`; clipped: `r` left `1 ± clip_coef`;
+    /// both from the loss's own f32 log-ratio).
+    fn forward(
+        &self,
+        heads: Rows,
+        batch: Rows,
+        mut grad: Option<&mut RowsMut>,
+    ) -> (Vec<f32>, Vec<f64>) {
+        let mut scratch = Scratch::new(self.act_dim);
+        let weights = self.weights([1.0, 0.0, 0.0, 0.0]);
         let (mut pg, mut v, mut e) = (0.0f64, 0.0f64, 0.0f64);
+        let (mut kl, mut clipped) = (0.0f64, 0usize);
         for i in 0..heads.rows {
-            let (a, b, d) = row_terms(self, heads.row(i), batch.row(i), &mut z, None);
-            pg += a;
-            v += b;
-            e += d;
+            let g = grad.as_mut().map(|g| (g.row_mut(i), weights));
+            let t = row_terms(self, heads.row(i), batch.row(i), &mut scratch, g);
+            pg += t.pg;
+            v += t.v;
+            e += t.e;
+            let l = t.log_ratio as f64;
+            let r = l.exp();
+            kl += (r - 1.0) - l;
+            if (r - 1.0).abs() > self.clip_coef {
+                clipped += 1;
+            }
         }
         let n = self.rows_total as f64;
         let (pg, v, e) = (-pg / n, 0.5 * v / n, e / n);
         let total = pg + self.vf_coef * v - self.ent_coef * e;
-        vec![total as f32, pg as f32, v as f32, e as f32]
+        let losses = vec![total as f32, pg as f32, v as f32, e as f32];
+        (losses, vec![kl, clipped as f64])
     }
 
     fn backward(&self, heads: Rows, batch: Rows, upstream: &[f32], grad: &mut RowsMut) {
@@ -183,46 +266,19 @@ impl RowLoss for LossConfig {
             // The op's output has four values, so its gradient has too.
             return;
         };
-        let weights = [
-            g_total + g_pg,
-            self.vf_coef as f32 * g_total + g_v,
-            -(self.ent_coef as f32) * g_total + g_e,
-        ];
-        let mut z = vec![0.0f32; self.act_dim];
+        let weights = self.weights([g_total, g_pg, g_v, g_e]);
+        let mut scratch = Scratch::new(self.act_dim);
         for i in 0..heads.rows {
             let g_row = grad.row_mut(i);
             row_terms(
                 self,
                 heads.row(i),
                 batch.row(i),
-                &mut z,
+                &mut scratch,
                 Some((g_row, weights)),
             );
         }
     }
-
-    /// `[approx KL sum, clipped count]`.
-    fn diagnostics(&self, heads: Rows, batch: Rows) -> Vec<f64> {
-        let (kl, clipped) = ratio_stats(self, heads, batch);
-        vec![kl, clipped as f64]
-    }
-}
-
-/// For diagnostics: the sum over rows of the approx KL `(r - 1) - ln r`
-/// and the count of ratios outside `1 ± clip_coef`, from the same f32
-/// log-ratio the loss uses.
-fn ratio_stats(c: &LossConfig, heads: Rows, batch: Rows) -> (f64, usize) {
-    let mut z = vec![0.0f32; c.act_dim];
-    let (mut kl, mut clipped) = (0.0f64, 0usize);
-    for i in 0..heads.rows {
-        let l = log_ratio(c, heads.row(i), batch.row(i), &mut z) as f64;
-        let r = l.exp();
-        kl += (r - 1.0) - l;
-        if (r - 1.0).abs() > c.clip_coef {
-            clipped += 1;
-        }
-    }
-    (kl, clipped)
 }
 
 #[cfg(test)]
@@ -236,7 +292,7 @@ mod tests {
         heads: &Tensor,
         batch: &Tensor,
         c: &LossConfig,
-    ) -> Result<(Tensor, Tensor, Tensor, Tensor)> {
+    ) -> Result<(Tensor, Tensor, Tensor, Tensor, Tensor)> {
         let ad = c.act_dim;
         let mean = heads.narrow(1, 0, ad)?;
         let log_std = heads.narrow(1, ad, ad)?;
@@ -252,7 +308,8 @@ mod tests {
         let ls_sum = log_std.sum(1)?;
         let z = ((actions - mean)? * log_std.neg()?.exp()?)?;
         let new_logp = (z.sqr()?.sum(1)?.affine(-0.5, -(ad as f64) * HALF_LN_2PI)? - &ls_sum)?;
-        let ratio = (new_logp - old_logp)?.exp()?;
+        let log_ratio = (new_logp - old_logp)?;
+        let ratio = log_ratio.exp()?;
         let surr = (&ratio * &adv)?;
         let surr_c = (ratio.clamp(1.0 - c.clip_coef, 1.0 + c.clip_coef)? * &adv)?;
         let n = c.rows_total as f64;
@@ -271,11 +328,20 @@ mod tests {
             .sum_all()?
             .affine(1.0 / n, 0.0)?;
         let total = ((&pg + v.affine(c.vf_coef, 0.0)?)? - e.affine(c.ent_coef, 0.0)?)?;
-        Ok((total, pg, v, e))
+        Ok((total, pg, v, e, log_ratio))
     }
 
-    fn random_inputs(m: usize, ad: usize, dev: &Device) -> Result<(Var, Tensor)> {
-        let heads = Var::randn(0f32, 0.7, (m, 2 * ad + 1), dev)?;
+    /// Random heads (every row's log-std its own, or one for all rows as
+    /// the policy's) and batch rows.
+    fn random_inputs(m: usize, ad: usize, shared: bool, dev: &Device) -> Result<(Var, Tensor)> {
+        let mut heads = Tensor::randn(0f32, 0.7, (m, 2 * ad + 1), dev)?;
+        if shared {
+            let log_std = Tensor::randn(0f32, 0.7, (1, ad), dev)?.broadcast_as((m, ad))?;
+            let mean = heads.narrow(1, 0, ad)?;
+            let value = heads.narrow(1, 2 * ad, 1)?;
+            heads = Tensor::cat(&[mean, log_std.contiguous()?, value], 1)?;
+        }
+        let heads = Var::from_tensor(&heads)?;
         let actions = Tensor::randn(0f32, 1.0, (m, ad), dev)?;
         // Old log-probs near the new ones so ratios straddle the clip.
         let old_logp = Tensor::randn(-(ad as f32) * 1.2, 0.6, (m, 1), dev)?;
@@ -289,7 +355,10 @@ mod tests {
     #[test]
     fn matches_the_candle_op_chain() -> Result<()> {
         let dev = Device::Cpu;
-        for (m, ad, clip_vloss) in [(64, 4, true), (7, 1, false), (200, 3, true), (3, 2, false)] {
+        let shapes = [(64, 4, true), (7, 1, false), (200, 3, true), (3, 2, false)];
+        for ((m, ad, clip_vloss), shared) in
+            shapes.into_iter().flat_map(|s| [(s, false), (s, true)])
+        {
             let c = LossConfig {
                 act_dim: ad,
                 rows_total: m + 3,
@@ -298,9 +367,9 @@ mod tests {
                 vf_coef: 0.5,
                 ent_coef: 0.01,
             };
-            let (heads, batch) = random_inputs(m, ad, &dev)?;
-            let ours = row_loss(heads.as_tensor(), &batch, &c)?;
-            let (rt, rp, rv, re) = reference(heads.as_tensor(), &batch, &c)?;
+            let (heads, batch) = random_inputs(m, ad, shared, &dev)?;
+            let (ours, diagnostics) = row_loss(heads.as_tensor(), &batch, &c)?;
+            let (rt, rp, rv, re, log_ratio) = reference(heads.as_tensor(), &batch, &c)?;
             let want = [
                 rt.to_scalar::<f32>()?,
                 rp.to_scalar()?,
@@ -311,6 +380,18 @@ mod tests {
             for (g, w) in got.iter().zip(want) {
                 assert!((g - w).abs() < 1e-5 * (1.0 + w.abs()), "loss {g} vs {w}");
             }
+            // The diagnostics: approx KL sum and clipped count.
+            let (mut kl, mut clipped) = (0.0f64, 0.0);
+            for l in log_ratio.to_vec1::<f32>()? {
+                let (l, r) = (l as f64, (l as f64).exp());
+                kl += (r - 1.0) - l;
+                clipped += f64::from(u8::from((r - 1.0).abs() > c.clip_coef));
+            }
+            assert!(
+                (diagnostics[0] - kl).abs() < 1e-4 * (1.0 + kl.abs()),
+                "kl {diagnostics:?} vs {kl}"
+            );
+            assert_eq!(diagnostics[1], clipped);
             // d total, then a mix of all four outputs.
             let mix = Tensor::new(&[0.7f32, -0.3, 1.1, 0.4], &dev)?;
             let ref_mix = (((rt.affine(0.7, 0.0)? + rp.affine(-0.3, 0.0)?)?

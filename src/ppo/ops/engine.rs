@@ -17,7 +17,7 @@
 
 use super::adam::{Adam, AdamConfig, AdamState};
 use super::heads::{policy_heads, with_data, WorkspacePool};
-use super::kernels::{add_with_sum_squares, sum_squares, Rows};
+use super::kernels::{add_with_sum_squares, sum_squares};
 use super::layout::ParamLayout;
 use super::partner::Handoff;
 use super::phases::{PhaseClock, UpdatePhases};
@@ -346,7 +346,7 @@ fn run_part<J, L: RowLoss>(
     let batch = Tensor::from_vec(part.batch, (m, bw), &dev)?;
     clock.lap(&mut phases.gather_s);
     let heads = policy_heads(&obs, theta, layout, pool)?;
-    let losses = row_loss(&heads, &batch, loss)?;
+    let (losses, diagnostics) = row_loss(&heads, &batch, loss)?;
     clock.lap(&mut phases.forward_s);
     // The first output is the loss minimized.
     let mut grads = losses.get(0)?.backward()?;
@@ -354,12 +354,6 @@ fn run_part<J, L: RowLoss>(
         candle_core::bail!("the loss has no gradient for θ");
     };
     clock.lap(&mut phases.backward_s);
-    let hw = layout.heads_width();
-    let diagnostics = with_data(&heads, |h| {
-        with_data(&batch, |b| {
-            Ok(loss.diagnostics(Rows::dense(h, m, hw), Rows::dense(b, m, bw)))
-        })
-    })?;
     let losses = losses.to_vec1::<f32>()?;
     clock.lap(&mut phases.other_s);
     Ok(Part {

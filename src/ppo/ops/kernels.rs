@@ -183,12 +183,35 @@ pub(crate) fn add_with_sum_squares(a: &[f32], b: &[f32], dst: &mut [f32]) -> f64
 }
 
 /// `c[i][j] = a_i · w_j`: `C = A Wᵀ` by dot products of rows (for shapes
-/// too thin for a blocked product, e.g. a 4-action head).
+/// too thin for a blocked product, e.g. a 4-action head, and for acting,
+/// whose rows must not depend on each other). Tiles of 2 rows x 4 outputs
+/// share their loads; every element is computed as [`dot`] computes it, so
+/// the tiling changes no bit, and a row's results never depend on the rows
+/// beside it.
 pub(crate) fn dots(a: Rows, w: Rows, c: &mut RowsMut) {
     simd(
         #[inline(always)]
         || {
-            for i in 0..a.rows {
+            let (m, n) = (a.rows, w.rows);
+            let mut i = 0;
+            while i + 2 <= m {
+                let (a0, a1) = (a.row(i), a.row(i + 1));
+                let mut j = 0;
+                while j + 4 <= n {
+                    let ws = [w.row(j), w.row(j + 1), w.row(j + 2), w.row(j + 3)];
+                    let [r0, r1] = dot_2x4(a0, a1, ws);
+                    c.row_mut(i)[j..j + 4].copy_from_slice(&r0);
+                    c.row_mut(i + 1)[j..j + 4].copy_from_slice(&r1);
+                    j += 4;
+                }
+                for j in j..n {
+                    let wj = w.row(j);
+                    c.row_mut(i)[j] = dot(a0, wj);
+                    c.row_mut(i + 1)[j] = dot(a1, wj);
+                }
+                i += 2;
+            }
+            if i < m {
                 let ai = a.row(i);
                 let ci = c.row_mut(i);
                 for (j, cij) in ci.iter_mut().enumerate() {
@@ -197,6 +220,81 @@ pub(crate) fn dots(a: Rows, w: Rows, c: &mut RowsMut) {
             }
         },
     )
+}
+
+/// [`dot`] of two rows with four rows at once, sharing the loads: the
+/// same partial sums in the same order for each of the eight results.
+#[inline(always)]
+fn dot_2x4(a0: &[f32], a1: &[f32], w: [&[f32]; 4]) -> [[f32; 4]; 2] {
+    let (x0, t0) = a0.as_chunks::<8>();
+    let (x1, t1) = a1.as_chunks::<8>();
+    let (w0, u0) = w[0].as_chunks::<8>();
+    let (w1, u1) = w[1].as_chunks::<8>();
+    let (w2, u2) = w[2].as_chunks::<8>();
+    let (w3, u3) = w[3].as_chunks::<8>();
+    let z = [0.0f32; 8];
+    let (mut c00, mut c01, mut c02, mut c03) = (z, z, z, z);
+    let (mut c10, mut c11, mut c12, mut c13) = (z, z, z, z);
+    // Every slice cut to the chunk count, so the loop has no bounds checks.
+    let n = x0.len();
+    let (x1, w0, w1, w2, w3) = (&x1[..n], &w0[..n], &w1[..n], &w2[..n], &w3[..n]);
+    for c in 0..n {
+        let (p, q) = (&x0[c], &x1[c]);
+        let (r0, r1, r2, r3) = (&w0[c], &w1[c], &w2[c], &w3[c]);
+        for l in 0..8 {
+            c00[l] += p[l] * r0[l];
+            c01[l] += p[l] * r1[l];
+            c02[l] += p[l] * r2[l];
+            c03[l] += p[l] * r3[l];
+            c10[l] += q[l] * r0[l];
+            c11[l] += q[l] * r1[l];
+            c12[l] += q[l] * r2[l];
+            c13[l] += q[l] * r3[l];
+        }
+    }
+    // The eight partial-sum vectors added up lane by lane, all eight
+    // results at once (as `hsum8` adds each).
+    let accs = [c00, c01, c02, c03, c10, c11, c12, c13];
+    let mut sums = [0.0f32; 8];
+    for (s, acc) in sums.iter_mut().zip(&accs) {
+        *s = acc[0];
+    }
+    for l in 1..8 {
+        for (s, acc) in sums.iter_mut().zip(&accs) {
+            *s += acc[l];
+        }
+    }
+    if !t0.is_empty() {
+        let tails = [
+            (t0, u0),
+            (t0, u1),
+            (t0, u2),
+            (t0, u3),
+            (t1, u0),
+            (t1, u1),
+            (t1, u2),
+            (t1, u3),
+        ];
+        for (s, (x, y)) in sums.iter_mut().zip(tails) {
+            *s += tail(x, y);
+        }
+    }
+    [
+        [sums[0], sums[1], sums[2], sums[3]],
+        [sums[4], sums[5], sums[6], sums[7]],
+    ]
+}
+
+/// The sum of 8 partial sums, in lane order.
+#[inline(always)]
+fn hsum8(acc: &[f32; 8]) -> f32 {
+    acc[1..].iter().fold(acc[0], |s, &x| s + x)
+}
+
+/// `Σ x_i y_i` in order (the remainder past the 8-wide chunks).
+#[inline(always)]
+fn tail(x: &[f32], y: &[f32]) -> f32 {
+    x.iter().zip(y).fold(-0.0, |s, (&x, &y)| s + x * y)
 }
 
 /// `dw[j] = sum_i dz[i][j] * a_i`: `dW = dZᵀ A` by scaled row sums.
@@ -241,23 +339,24 @@ fn axpy(y: &mut [f32], s: f32, x: &[f32]) {
     }
 }
 
-/// `a · b` with 8 partial sums (vectorizable).
+/// `a · b` with 8 partial sums (vectorizable), added up in lane order,
+/// then the remainder's products in order.
 #[inline(always)]
 fn dot(a: &[f32], b: &[f32]) -> f32 {
     let mut acc = [0.0f32; 8];
-    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
-    let tail: f32 = ca
-        .remainder()
-        .iter()
-        .zip(cb.remainder())
-        .map(|(&x, &y)| x * y)
-        .sum();
-    for (x, y) in ca.zip(cb) {
+    let (ca, ta) = a.as_chunks::<8>();
+    let (cb, tb) = b.as_chunks::<8>();
+    for (x, y) in ca.iter().zip(cb) {
         for k in 0..8 {
             acc[k] += x[k] * y[k];
         }
     }
-    acc.iter().sum::<f32>() + tail
+    let s = hsum8(&acc);
+    if ta.is_empty() {
+        s
+    } else {
+        s + tail(ta, tb)
+    }
 }
 
 /// Adam's scalars for one step (PyTorch's formula, see `adam.rs`).
@@ -339,6 +438,29 @@ mod tests {
             for p in 0..k {
                 let want: f32 = (0..m).map(|i| dz[i * n + j] * a[i * 21 + p]).sum();
                 assert!((dw[j * k + p] - want).abs() < 1e-5);
+            }
+        }
+    }
+
+    #[test]
+    fn tiled_dot_products_are_the_plain_dot_bit_for_bit() {
+        // Rows and outputs that leave every kind of remainder (odd rows,
+        // outputs not a multiple of 4, k not a multiple of 8).
+        for (m, k, n) in [(7, 19, 3), (6, 88, 9), (5, 64, 4), (1, 8, 1), (9, 13, 11)] {
+            let a = values(m * k, 7);
+            let w = values(n * k, 8);
+            let mut c = vec![0.0; m * n];
+            let (av, wv) = (Rows::dense(&a, m, k), Rows::dense(&w, n, k));
+            dots(av, wv, &mut RowsMut::dense(&mut c, m, n));
+            for i in 0..m {
+                for j in 0..n {
+                    let want = simd(|| dot(av.row(i), wv.row(j)));
+                    assert_eq!(
+                        c[i * n + j].to_bits(),
+                        want.to_bits(),
+                        "{m}x{k}x{n} ({i}, {j})"
+                    );
+                }
             }
         }
     }
