@@ -67,19 +67,22 @@ def test_single_env_replays_the_cli_recording_exactly(cli_bin, tmp_path, task, s
 
 @pytest.mark.parametrize("task,segments", [("planar_reach", 2), ("block_push", 5)])
 def test_plain_env_matches_the_cli_to_rounding(cli_bin, tmp_path, task, segments):
-    # Without recording there is no mj_forward between steps. Reaching has
-    # no contacts and is unchanged bit for bit; pushing's contact solve
-    # then differs in the last bits (measured: below 1e-14 over 2 episodes).
+    # Without recording there is no mj_forward between steps. The one that
+    # recording runs leaves the solver's warm start alone (else a resting
+    # PGS solve from another start differs by 1e-4); what it refreshes
+    # still feeds pushing's contact solve in the last bits (measured: 1.5e-11
+    # over 2 episodes). Reaching has no contacts and is unchanged bit for bit.
     seed = 7
     rec = cli_export(cli_bin, tmp_path, task, segments, episodes=2, seed=seed)
     worst = 0.0
     for obs, reward, done, _, ep, t in replay(make(task, segments), rec, seed):
         worst = max(worst, float(np.abs(obs - ep["observations"][t]).max()))
+        assert reward == pytest.approx(ep["rewards"][t], rel=1e-12, abs=1e-12)
         assert done == (t == len(ep["actions"]) - 1)
     if task == "planar_reach":
         assert worst == 0.0
     else:
-        assert worst < 1e-12
+        assert worst < 1e-9
 
 
 def test_vector_env_replays_the_cli_recording_exactly(cli_bin, tmp_path):

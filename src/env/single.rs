@@ -179,11 +179,10 @@ impl Env {
     /// Recomputes MuJoCo's derived quantities (body and site positions) for
     /// the current state. `mj_step` leaves them one step behind the state the
     /// observation describes; recording and tests that read them call this.
-    /// Without contacts (reaching) it does not change the trajectory; with
-    /// them (pushing) the steps after it differ in the last bits (below
-    /// 1e-14 m over two episodes: `python/tests/test_parity.py`).
+    /// It leaves the solver's warm start alone, so a recorded run steps as
+    /// an unrecorded one to rounding (`python/tests/test_parity.py`).
     pub fn sync_derived(&mut self) -> Result<()> {
-        Ok(self.data.forward()?)
+        Ok(self.data.forward_for_reading()?)
     }
 
     /// Starts a new episode: restores the settled rest state, samples the

@@ -214,6 +214,18 @@ impl Data {
         self.guarded("mj_forward", |m, d| unsafe { ffi::ccmj_forward(m, d) })
     }
 
+    /// `mj_forward` for a reader (recording, tests): the derived quantities
+    /// of the current state, leaving the next step's solver warm start as
+    /// the last step left it. `mj_forward` saves its own solution there, and
+    /// a step that then starts from it differs from one that did not read:
+    /// after a resting PGS solve by 1e-4 in pushing's observations.
+    pub fn forward_for_reading(&mut self) -> Result<(), MjError> {
+        let warmstart = self.qacc_warmstart().to_vec();
+        let result = self.forward();
+        self.qacc_warmstart_mut().copy_from_slice(&warmstart);
+        result
+    }
+
     /// Resets to the model's reference pose, zero velocity and time 0.
     pub fn reset(&mut self) -> Result<(), MjError> {
         // SAFETY: as in `step`.
