@@ -24,9 +24,9 @@ physics:
                                  # + c dt stiffness; vanishes as dt -> 0); the auto table assumes 0.3
   resting_solver: pgs            # solver while the arm touches nothing (the block resting alone: PGS
                                  # in a few sweeps, not Newton's nv x nv factorization); null = solver
-  fold_damping: false            # fold the hinge damping into the mass matrix the contacts are solved
-                                 # with (Euler's implicit damping in the contact law too); false:
-                                 # mj_step's order (the table was measured so); no effect without contacts
+  fold_damping: true             # fold the hinge damping into the mass matrix the contacts are solved
+                                 # with (Euler's implicit damping in the contact law too): the push then
+                                 # converges in N (false: mj_step's order, which does not; EXPERIMENTS.md)
 
 # How the arm collides (pushing's block; reaching has collisions off).
 contact:
@@ -34,7 +34,8 @@ contact:
                                  # the same at every N (0 = the segment capsules collide: contact
                                  # points, and the push's stiffness, grow with N; fidelity --contact)
   timeconst_s: 0.02              # the skin's contact time constant (MuJoCo solref), s
-  impedance: [0.9, 0.95]         # the skin's solimp dmin, dmax (impedance at 0 and 1 mm penetration)
+  impedance: [0.95, 0.99]        # the skin's solimp dmin, dmax (impedance at 0 and 1 mm penetration;
+                                 # the arm sinks ~1.2 mm into the block, [0.9, 0.95]: ~2.5 mm)
 
 env:
   action_time_s: 0.01            # each action is held this long, s

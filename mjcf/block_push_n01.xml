@@ -6,7 +6,7 @@
   Per hinge: stiffness EI*N/L_act = 0.02 N m/rad, damping = stiffness x 0.04 s = 0.0008 N m s/rad
   Per segment: length 0.025 m, mass 0.0025 kg (half of each at the two arm ends)
   Actuation: one motor per actuator on a fixed tendon (coefficient 1 on each of its N hinges); full torque 0.0572 N m bends a free actuator by 2.86 rad
-  Contact: a skin of 80 spheres of the arm's radius at fixed arc positions (every 0.00125 m; geoms skin0..), which alone collide (the capsules only show the arm), so the arm's contact points and their softness are the same at every N; solref 0.02 s, solimp 0.9 0.95 (impedance at 0 and 1 mm), friction 2; the contacts are the explicit pairs under <contact> (each sphere with the block), nothing else collides
+  Contact: a skin of 80 spheres of the arm's radius at fixed arc positions (every 0.00125 m; geoms skin0..), which alone collide (the capsules only show the arm), so the arm's contact points and their softness are the same at every N; solref 0.02 s, solimp 0.95 0.99 (impedance at 0 and 1 mm), friction 2; the contacts are the explicit pairs under <contact> (each sphere with the block), nothing else collides
   Physics: dt 0.00333333333 s, integrator Euler, solver Newton; hinge damping written as 0.00082 N m s/rad: + 0.3 x dt x stiffness, the spring-midpoint correction of Euler's step (vanishes as dt -> 0)
 -->
 <mujoco model="block_push_n01">
@@ -17,7 +17,7 @@
     <joint type="hinge" axis="0 0 -1" stiffness="0.02" damping="0.00082" springref="0"/>
     <geom type="capsule" size="0.005" contype="0" conaffinity="0" rgba="0.85 0.55 0.2 1"/>
     <default class="skin">
-      <pair condim="3" friction="2 2 0.005 0.0001 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2"/>
+      <pair condim="3" friction="2 2 0.005 0.0001 0.0001" solref="0.02 1" solimp="0.95 0.99 0.001 0.5 2"/>
     </default>
   </default>
   <worldbody>

@@ -41,6 +41,35 @@ pub fn default_physics(task: TaskKind, segments: usize) -> ResolvedPhysics {
     }
 }
 
+/// Whether the table's steps were measured for this way of meeting the
+/// contacts: the damping folded into the contact solve or not
+/// (`physics.fold_damping`), and a skin no stiffer than `impedance`
+/// (`contact.impedance`, dmin and dmax). Pushing's 10/3 ms was measured
+/// both ways: folded with the skin up to [0.95, 0.99] (block 0.19-0.28 mm
+/// RMS / 0.31-0.54 max at N = 2-20), and in mj_step's order up to
+/// [0.9, 0.95] (0.14-0.16 / 0.26-0.31; stiffer fails there: 1.5-1.8 mm).
+/// Reaching has no contacts, so either is the same step; the obstacle's
+/// step was measured folded (`folded_default`).
+pub fn contact_scheme_measured(
+    task: TaskKind,
+    fold_damping: bool,
+    impedance: [f64; 2],
+    folded_default: bool,
+) -> bool {
+    let within = |limit: [f64; 2]| impedance[0] <= limit[0] && impedance[1] <= limit[1];
+    match task {
+        TaskKind::PlanarReach => true,
+        TaskKind::BlockPush => {
+            if fold_damping {
+                within([0.95, 0.99])
+            } else {
+                within([0.9, 0.95])
+            }
+        }
+        TaskKind::PlanarReachObstacle => fold_damping == folded_default,
+    }
+}
+
 /// Reaching: (N, step in s), Euler everywhere. Worst-seed backbone error
 /// at 5 ms (RMS / max, mm): N=2 0.065 / 0.311, N=5 0.066 / 0.313, N=10
 /// 0.066 / 0.313, N=15 0.066 / 0.313, N=20 0.066 / 0.313; 10 ms fails
@@ -54,13 +83,16 @@ const REACH_TABLE: [(usize, f64); 6] = [
     (20, 0.005),
 ];
 /// Pushing: (N, step in s), Euler everywhere: 10/3 ms (three steps per
-/// action). 5 ms passes on seeds 0-2 (backbone max 0.463 mm) but not on
-/// seeds 20-22 (0.519 mm at N=10): too close to the 0.5 mm tolerance to be
-/// a default. Worst-seed errors at 10/3 ms (backbone RMS / max, block RMS /
-/// max, mm): N=2 0.071 / 0.311, 0.160 / 0.368; N=5 0.072 / 0.314, 0.227 /
-/// 0.472; N=10 0.072 / 0.314, 0.177 / 0.336; N=15 0.072 / 0.315, 0.257 /
-/// 0.867; N=20 0.072 / 0.315, 0.370 / 1.066 (seeds 20-22 at N=10: backbone
-/// max 0.348).
+/// action), with the damping folded into the contact solve and the skin at
+/// [0.95, 0.99] (the defaults). Worst-seed errors (backbone RMS / max,
+/// block RMS / max, mm; seeds 1, 2, 6, `fidelity --task block_push`):
+/// N=1 0.070 / 0.300, 0.236 / 0.447; N=2 0.071 / 0.311, 0.304 / 0.564;
+/// N=5 0.071 / 0.314, 0.295 / 0.554; N=10 0.072 / 0.314, 0.279 / 0.536;
+/// N=15 0.072 / 0.314, 0.275 / 0.520; N=20 0.072 / 0.315, 0.270 / 0.517.
+/// In mj_step's order with the [0.9, 0.95] skin (the table before): N=10
+/// 0.072 / 0.314, 0.177 / 0.336; N=20 0.072 / 0.315, 0.370 / 1.066. 5 ms
+/// passes on seeds 0-2 (backbone max 0.463 mm) but not on seeds 20-22
+/// (0.519 mm at N=10): too close to the 0.5 mm tolerance to be a default.
 const PUSH_TABLE: [(usize, f64); 6] = [
     (1, PUSH_DT_S),
     (2, PUSH_DT_S),

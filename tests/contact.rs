@@ -127,10 +127,13 @@ fn dynamic_collision_xml(config: &Config, n: usize) -> String {
     let end = xml.rfind("</contact>").unwrap() + "</contact>".len();
     let mut xml = format!("{}{}", &xml[..start], &xml[end..]);
     xml = xml.replace(" collision=\"predefined\"", "");
+    let [dmin, dmax] = config.contact.impedance;
     xml.replace(
         "group=\"3\"",
-        "contype=\"2\" priority=\"1\" friction=\"2 0.005 0.0001\" solref=\"0.02 1\" \
-         solimp=\"0.9 0.95 0.001 0.5 2\" group=\"3\"",
+        &format!(
+            "contype=\"2\" priority=\"1\" friction=\"2 0.005 0.0001\" solref=\"0.02 1\" \
+             solimp=\"{dmin} {dmax} 0.001 0.5 2\" group=\"3\""
+        ),
     )
 }
 

@@ -108,8 +108,12 @@ fn the_reference_judged_against_itself_has_no_error() {
 #[test]
 fn pgs_pushes_the_block_along_the_same_path_as_newton() {
     // The solver is a cost option, not physics: PGS at the reference step
-    // against the Newton reference.
+    // against the Newton reference, on a skin soft enough for PGS's 100
+    // sweeps. On the default [0.95, 0.99] they leave PGS 0.79 mm RMS off
+    // (measured), which is why PGS solves only the block's resting contacts
+    // (`physics.resting_solver`, tests/contact.rs), whose floor is soft.
     let mut config = Config::default_for(TaskKind::BlockPush);
+    config.contact.impedance = [0.9, 0.95];
     config.physics.solver = Solver::Pgs;
     config.physics.spring_midpoint = 0.0;
     let reference = Reference::new(&config, 2, 0, 1).unwrap();

@@ -8,7 +8,7 @@ use complexity_curriculum::task::TaskKind;
 use rand::{Rng, SeedableRng};
 
 #[test]
-fn the_folded_step_is_mj_step_on_reaching_and_off_on_pushing() {
+fn the_folded_step_is_mj_step_on_reaching() {
     for n in [2usize, 5, 20] {
         let model = EnvModel::build(&Config::default_for(TaskKind::PlanarReach), n).unwrap();
         assert!(
@@ -46,15 +46,17 @@ fn the_folded_step_is_mj_step_on_reaching_and_off_on_pushing() {
         assert_eq!(qvel_err, 0.0, "N={n}: qvel differs");
         assert_eq!(folded.time_s(), reference.time_s());
     }
-    let push = EnvModel::build(&Config::default_for(TaskKind::BlockPush), 5).unwrap();
-    assert!(!push.model.folded_euler(), "contacts need mj_step's path");
+    let mut push = Config::default_for(TaskKind::BlockPush);
+    push.physics.fold_damping = false;
+    let push = EnvModel::build(&push, 5).unwrap();
+    assert!(!push.model.folded_euler(), "contacts fold only when asked");
 }
 
 #[test]
-fn the_obstacle_folds_its_damping_into_the_contact_solve_and_pushing_does_not() {
+fn the_contact_tasks_fold_their_damping_into_the_contact_solve() {
     // Under contact folding is a choice (`physics.fold_damping`): the
-    // obstacle's default, not pushing's, whose step table was measured with
-    // mj_step's order; off, the obstacle steps exactly as mj_step.
+    // default of both contact tasks (their step tables were measured so);
+    // off, the obstacle steps exactly as mj_step.
     let obstacle = Config::default_for(TaskKind::PlanarReachObstacle);
     let folded = EnvModel::build(&obstacle, 5).unwrap();
     assert!(folded.model.folded_euler() && !folded.model.steps_exactly());
@@ -64,7 +66,7 @@ fn the_obstacle_folds_its_damping_into_the_contact_solve_and_pushing_does_not() 
     let plain = EnvModel::build(&plain, 5).unwrap();
     assert!(!plain.model.folded_euler() && plain.model.steps_exactly());
     let push = EnvModel::build(&Config::default_for(TaskKind::BlockPush), 5).unwrap();
-    assert!(!push.model.folded_euler());
+    assert!(push.model.folded_euler() && !push.model.steps_exactly());
     // The same physics as the step shrinks: pressed into the obstacle by the
     // base actuator for 0.3 s, the two orders part by under 0.1 mm at
     // 0.1 ms (the folded order is a scheme, not another contact).

@@ -36,8 +36,11 @@ impl Config {
     fn check_auto_step_is_measured(&self) -> Result<(), ConfigError> {
         let defaults = embedded_unvalidated(self.task);
         let measured_for = format!(
-            "the default arm, env.torque_rate_per_s <= {}, physics.spring_midpoint {} and physics.fold_damping {}",
-            defaults.env.torque_rate_per_s, defaults.physics.spring_midpoint, defaults.physics.fold_damping
+            "the default arm, env.torque_rate_per_s <= {}, physics.spring_midpoint {} and the contact schemes of physics_table::contact_scheme_measured (the defaults: physics.fold_damping {}, contact.impedance up to {:?})",
+            defaults.env.torque_rate_per_s,
+            defaults.physics.spring_midpoint,
+            defaults.physics.fold_damping,
+            defaults.contact.impedance
         );
         let differs = |field: &str, value: String| ConfigError::AutoNotMeasured {
             field: field.into(),
@@ -56,11 +59,23 @@ impl Config {
                 self.physics.spring_midpoint.to_string(),
             ));
         }
-        if self.physics.fold_damping != defaults.physics.fold_damping {
-            return Err(differs(
-                "physics.fold_damping",
-                self.physics.fold_damping.to_string(),
-            ));
+        let measured = crate::physics_table::contact_scheme_measured(
+            self.task,
+            self.physics.fold_damping,
+            self.contact.impedance,
+            defaults.physics.fold_damping,
+        );
+        if !measured {
+            return Err(
+                if self.physics.fold_damping == defaults.physics.fold_damping {
+                    differs("contact.impedance", format!("{:?}", self.contact.impedance))
+                } else {
+                    differs(
+                        "physics.fold_damping",
+                        self.physics.fold_damping.to_string(),
+                    )
+                },
+            );
         }
         if self.arm != defaults.arm {
             // Name the first field that differs (the arm serializes as a map).

@@ -92,11 +92,10 @@ pub struct StepOptions {
     /// for the undamped arm and damps the result afterwards, which at the
     /// arm's damping over its small inertias makes contacts chatter: on the
     /// obstacle at N=5 and 10/3 ms, 6.25 mm off the 0.1 ms path, folded
-    /// 0.3 mm at 5 ms (`fidelity`). The same physics as h -> 0, but not
-    /// mj_step bit for bit; one factorization fewer. Off for pushing, whose
-    /// step table was measured with mj_step's order (folded, a trained
-    /// pushing policy made 14.2 contacts per step against 7.2 at N=10,
-    /// `bench-env --profile --run`; not judged since).
+    /// 0.3 mm at 5 ms (`fidelity`); on pushing, a policy's push at N=10
+    /// and 15 parts from N=20's 2-3 steps after contact, folded it does
+    /// not (`fidelity --contact`, EXPERIMENTS.md). The same physics as
+    /// h -> 0, but not mj_step bit for bit; one factorization fewer.
     pub fold_contacts: bool,
 }
 
