@@ -3,11 +3,15 @@
 
 mod record_common;
 
+use complexity_curriculum::config::Config;
+use complexity_curriculum::env::{Env, EnvModel};
 use complexity_curriculum::record::{
+    export,
     foxglove::{SCENE_UPDATE_SCHEMA, SCENE_UPDATE_SCHEMA_NAME},
-    read_recording, McapRecorder, RecordError, SceneFrame, StateRecord, EPISODE_GAP_S,
-    METADATA_NAME, SCENE_TOPIC, STATE_SCHEMA_NAME, STATE_TOPIC,
+    random_actor, read_recording, McapRecorder, RecordError, SceneFrame, StateRecord,
+    EPISODE_GAP_S, METADATA_NAME, SCENE_TOPIC, STATE_SCHEMA_NAME, STATE_TOPIC,
 };
+use complexity_curriculum::task::TaskKind;
 use record_common::{frame, state, write, DT_S};
 use serde_json::Value;
 use std::path::Path;
@@ -189,6 +193,7 @@ fn check_layout(task: &str) {
         4
     );
     assert_eq!(st["action"].as_array().unwrap().len(), 4);
+    assert_eq!(st["applied_action"].as_array().unwrap().len(), 4);
     assert_eq!(st["applied_torque_n_m"].as_array().unwrap().len(), 4);
     assert!(st["reward"].is_f64() && st["success"].is_boolean());
 
@@ -318,6 +323,10 @@ fn assert_states_close(got: &StateRecord, want: &StateRecord, what: &str) {
     }
     assert!(close(&got.action, &want.action), "{what}: action");
     assert!(
+        close(&got.applied_action, &want.applied_action),
+        "{what}: applied action"
+    );
+    assert!(
         close(&got.applied_torque_n_m, &want.applied_torque_n_m),
         "{what}: torque"
     );
@@ -373,6 +382,9 @@ fn unrecordable_steps_are_errors() {
     f.arm_points_m[2][1] = f64::INFINITY;
     assert!(invalid(rec.write_step(&f, &state(task, N, 0, 0))));
     let mut s = state(task, N, 0, 0);
+    s.applied_action[1] = 1.5;
+    assert!(invalid(rec.write_step(&frame(task, N, 0, 0), &s)));
+    let mut s = state(task, N, 0, 0);
     s.segments = N + 1;
     assert!(invalid(rec.write_step(&frame(task, N, 0, 0), &s)));
 
@@ -402,4 +414,89 @@ fn missing_folder_is_an_io_error() {
     let path = dir.path().join("no/such/dir/run.mcap");
     let r = McapRecorder::create(&path, "planar_reach", N);
     assert!(matches!(r, Err(RecordError::Io { .. })));
+}
+
+/// One recorded step's (action, applied_action).
+type Commands = (Vec<f64>, Vec<f64>);
+
+/// A random export of `task` (2 episodes of 30 steps at N = 2, seed 11),
+/// read back with the `mcap` crate: per episode, each step's (action,
+/// applied_action) from `/state`; and the config it ran.
+fn exported_commands(task: TaskKind) -> (Config, Vec<Vec<Commands>>) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.mcap");
+    let mut config = Config::default_for(task);
+    config.env.episode_steps = 30;
+    export(&config, &mut random_actor(11), 2, 2, 11, &path).unwrap();
+    let numbers = |v: &Value| -> Vec<f64> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let mut episodes: Vec<Vec<Commands>> = vec![Vec::new(); 2];
+    for m in messages(&path)
+        .into_iter()
+        .filter(|m| m.topic == STATE_TOPIC)
+    {
+        let ep = m.json["episode"].as_u64().unwrap() as usize;
+        episodes[ep].push((
+            numbers(&m.json["action"]),
+            numbers(&m.json["applied_action"]),
+        ));
+    }
+    (config, episodes)
+}
+
+#[test]
+fn obstacle_recordings_hold_the_noisy_command_beside_the_action() {
+    let (config, episodes) = exported_commands(TaskKind::PlanarReachObstacle);
+    assert!(config.env.action_noise_std > 0.0);
+    let mut diffs = Vec::new();
+    for (action, applied) in episodes.iter().flatten() {
+        assert_eq!((action.len(), applied.len()), (4, 4));
+        assert!(
+            applied.iter().all(|a| (-1.0..=1.0).contains(a)),
+            "{applied:?}"
+        );
+        // Unclipped commands differ from the action by the noise alone.
+        for (a, h) in action.iter().zip(applied) {
+            if h.abs() < 1.0 {
+                diffs.push(h - a);
+            }
+        }
+    }
+    assert!(diffs.len() > 200, "{} unclipped commands", diffs.len());
+    assert!(diffs.iter().all(|d| *d != 0.0));
+    let std = (diffs.iter().map(|d| d * d).sum::<f64>() / diffs.len() as f64).sqrt();
+    assert!(
+        (std - config.env.action_noise_std).abs() < 0.03,
+        "noise std {std}"
+    );
+    // The recorded commands are the env's own draws: replaying the actions
+    // from the same seed holds exactly them.
+    let model = EnvModel::build(&config, 2).unwrap();
+    let mut env = Env::new(model.clone(), 11, 0).unwrap();
+    let mut obs = vec![0.0f32; model.obs_dim()];
+    for steps in &episodes {
+        env.reset(&mut obs).unwrap();
+        assert_eq!(steps.len(), 30);
+        for (action, applied) in steps {
+            let a: Vec<f32> = action.iter().map(|&x| x as f32).collect();
+            env.step_held(&a, &mut obs);
+            let held: Vec<f64> = env.held_action().iter().map(|&h| f64::from(h)).collect();
+            assert!(close(&held, applied), "{held:?} vs {applied:?}");
+        }
+    }
+}
+
+#[test]
+fn without_noise_the_applied_command_is_the_action() {
+    for task in [TaskKind::PlanarReach, TaskKind::BlockPush] {
+        let (_, episodes) = exported_commands(task);
+        for (action, applied) in episodes.iter().flatten() {
+            assert_eq!(action, applied, "{task:?}");
+        }
+    }
 }

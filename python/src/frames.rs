@@ -164,8 +164,9 @@ impl Recorder {
 
 /// Reads a recording with the crate's reader (the one `render --in`
 /// uses): `{"task", "segments", "fields", "episodes": [{"episode",
-/// "observations" (T, dim), "actions" (T, act), "rewards", "success",
-/// "steps", "time_s"}]}`.
+/// "observations" (T, dim), "actions" (T, act), "applied_actions" (T, act:
+/// the commands held, with the task's action noise; (T, 0) from files made
+/// before they were recorded), "rewards", "success", "steps", "time_s"}]}`.
 #[pyfunction]
 pub fn read_recording<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
     let rec = read_mcap(&path).map_err(py_err)?;
@@ -190,17 +191,25 @@ pub fn read_recording<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py
             .flat_map(|s| s.observation.iter().flat_map(|(_, v)| v.iter().copied()))
             .collect();
         let dim = obs.len().checked_div(t).unwrap_or(0);
-        let act: Vec<f64> = ep
-            .states
-            .iter()
-            .flat_map(|s| s.action.iter().copied())
-            .collect();
+        let rows = |get: fn(&StateRecord) -> &[f64]| -> Vec<f64> {
+            ep.states
+                .iter()
+                .flat_map(|s| get(s).iter().copied())
+                .collect()
+        };
+        let act = rows(|s| &s.action);
         let adim = act.len().checked_div(t).unwrap_or(0);
+        let applied = rows(|s| &s.applied_action);
+        let applied_dim = applied.len().checked_div(t).unwrap_or(0);
         d.set_item(
             "observations",
             PyArray1::from_vec(py, obs).reshape([t, dim])?,
         )?;
         d.set_item("actions", PyArray1::from_vec(py, act).reshape([t, adim])?)?;
+        d.set_item(
+            "applied_actions",
+            PyArray1::from_vec(py, applied).reshape([t, applied_dim])?,
+        )?;
         let rewards: Vec<f64> = ep.states.iter().map(|s| s.reward).collect();
         d.set_item("rewards", PyArray1::from_vec(py, rewards))?;
         let success: Vec<bool> = ep.states.iter().map(|s| s.success).collect();

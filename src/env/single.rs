@@ -193,6 +193,9 @@ impl Env {
         self.model.settled.restore(&mut self.data);
         self.goal = self.model.task.start_episode(&mut self.data, &mut self.rng);
         self.applied_n_m.iter_mut().for_each(|t| *t = 0.0);
+        // Nothing is held before the first step (what a reset's record
+        // shows); `hold` sets every entry before the physics reads it.
+        self.held.iter_mut().for_each(|h| *h = 0.0);
         self.step_in_episode = 0;
         self.episode_return = 0.0;
         let t = Instant::now();
@@ -266,7 +269,8 @@ impl Env {
     }
 
     /// The commands the env holds in the current action step (the last
-    /// action, clipped, with the action noise), fraction of max torque.
+    /// action, clipped, with the action noise; zeros after a reset),
+    /// fraction of max torque.
     pub fn held_action(&self) -> &[f32] {
         &self.held
     }

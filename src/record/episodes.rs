@@ -63,8 +63,8 @@ pub fn scene_frame(env: &mut Env) -> Result<SceneFrame> {
 
 /// The numbers of one recorded step of `env` (episode `episode`, step
 /// `step` of it): the observation split by the task's named fields, the
-/// action as the env held it (clipped), the applied torques, reward and
-/// success.
+/// action (clipped), the command the env held (with its action noise), the
+/// applied torques, reward and success.
 pub fn state_record(
     env: &Env,
     episode: usize,
@@ -91,6 +91,7 @@ pub fn state_record(
             .iter()
             .map(|&a| f64::from(a.clamp(-1.0, 1.0)))
             .collect(),
+        applied_action: env.held_action().iter().map(|&a| f64::from(a)).collect(),
         applied_torque_n_m: env.applied_torque_n_m().to_vec(),
         reward,
         success,

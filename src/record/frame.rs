@@ -64,6 +64,11 @@ pub struct StateRecord {
     pub observation: Vec<(String, Vec<f64>)>,
     /// The policy's action.
     pub action: Vec<f64>,
+    /// The command each actuator actually held, in [-1, 1]: the action
+    /// clipped, plus the task's action noise (planar_reach_obstacle) and
+    /// clipped again, so a noisy run can be told from its policy; equal to
+    /// `action` without noise, zeros before an episode's first step.
+    pub applied_action: Vec<f64>,
     /// The torques actually applied (after scaling and clipping), N·m.
     pub applied_torque_n_m: Vec<f64>,
     /// Reward of this step.

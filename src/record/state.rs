@@ -29,6 +29,9 @@ pub(crate) struct StateMessage {
     pub observation: BTreeMap<String, Vec<f64>>,
     pub observation_names: Vec<String>,
     pub action: Vec<f64>,
+    /// Absent from recordings made before it was added (read as empty).
+    #[serde(default)]
+    pub applied_action: Vec<f64>,
     pub applied_torque_n_m: Vec<f64>,
     pub reward: f64,
     pub success: bool,
@@ -48,6 +51,13 @@ pub(crate) fn check_state(state: &StateRecord) -> Result<(), RecordError> {
     }
     if !state.action.iter().all(|v| v.is_finite()) {
         return bad("action is not finite".into());
+    }
+    if !state
+        .applied_action
+        .iter()
+        .all(|v| (-1.0..=1.0).contains(v))
+    {
+        return bad("applied action is not within [-1, 1]".into());
     }
     if !state.applied_torque_n_m.iter().all(|v| v.is_finite()) {
         return bad("applied torque is not finite".into());
@@ -71,6 +81,7 @@ impl StateMessage {
             observation: state.observation.iter().cloned().collect(),
             observation_names: state.observation.iter().map(|(n, _)| n.clone()).collect(),
             action: state.action.clone(),
+            applied_action: state.applied_action.clone(),
             applied_torque_n_m: state.applied_torque_n_m.clone(),
             reward: state.reward,
             success: state.success,
@@ -97,6 +108,7 @@ impl StateMessage {
             step: self.step,
             observation,
             action: self.action,
+            applied_action: self.applied_action,
             applied_torque_n_m: self.applied_torque_n_m,
             reward: self.reward,
             success: self.success,
@@ -127,7 +139,7 @@ pub fn state_schema(observation_names: &[String]) -> String {
                 },
                 "description": "File time of the step (episodes are laid end to end)"
             },
-            "task": {"type": "string", "description": "planar_reach or block_push"},
+            "task": {"type": "string", "description": "planar_reach, block_push or planar_reach_obstacle"},
             "segments": described(&count, "Segments per actuator (N)"),
             "episode": described(&count, "Episode index"),
             "step": described(&count, "Step index within the episode"),
@@ -142,7 +154,12 @@ pub fn state_schema(observation_names: &[String]) -> String {
                 "items": {"type": "string"},
                 "description": "Observation field names in layout order"
             },
-            "action": described(&numbers, "Policy action"),
+            "action": described(&numbers, "Policy action, clipped to [-1, 1]"),
+            "applied_action": {
+                "type": "array",
+                "items": {"type": "number", "minimum": -1, "maximum": 1},
+                "description": "Command each actuator held, fraction of full torque (unit-free, in [-1, 1]): the action plus the task's action noise, clipped; equals action without noise"
+            },
             "applied_torque_n_m": described(&numbers, "Applied actuator torques, N m"),
             "reward": {"type": "number", "description": "Reward of the step"},
             "success": {"type": "boolean", "description": "Task solved at this step"}

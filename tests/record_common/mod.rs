@@ -83,6 +83,7 @@ pub fn state(task: &str, n: usize, episode: usize, step: usize) -> StateRecord {
             ("actuator_angle_rad".to_string(), vec![0.1, -0.2, 0.3, 0.05]),
         ],
         applied_torque_n_m: action.iter().map(|a| 0.02 * a).collect(),
+        applied_action: action.iter().map(|a| (a + 0.05).clamp(-1.0, 1.0)).collect(),
         action,
         reward: -0.1 * step as f64,
         success: step == 9,
