@@ -142,10 +142,11 @@ impl Single {
 
 #[pymethods]
 impl EnvCore {
-    /// `task` (planar_reach, block_push) at `segments` per actuator under
-    /// the task's defaults, with `config_yaml` (a YAML or JSON mapping) or
-    /// the file `config_path` merged over them; `render` keeps the
-    /// episode's frames for `render()`.
+    /// `task` (planar_reach, block_push, planar_reach_obstacle) at
+    /// `segments` per actuator under the task's defaults, with
+    /// `config_yaml` (a YAML or JSON mapping) or the file `config_path`
+    /// merged over them; `render` keeps the episode's frames for
+    /// `render()`.
     #[new]
     #[pyo3(signature = (task, segments, config_yaml=None, config_path=None, render=false))]
     fn new(

@@ -10,6 +10,7 @@ import pytest
 import complexity_curriculum as cc
 
 REACH = "complexity_curriculum/PlanarReach-v0"
+OBSTACLE = "complexity_curriculum/PlanarReachingObstacle-v0"
 
 
 @pytest.mark.parametrize("segments", [0, -1, 24, 2.5, "3", True])
@@ -115,4 +116,32 @@ def test_a_diverging_simulation_truncates_with_a_finite_observation():
         if infos["diverged"].any():
             break
     assert infos["diverged"].any() and truncated[infos["diverged"]].all()
+    assert np.all(np.isfinite(obs))
+
+
+@pytest.mark.parametrize(
+    "config,field",
+    [
+        ({"env": {"action_noise_std": 2.0}}, "env.action_noise_std"),
+        ({"env": {"action_noise_std": -0.1}}, "env.action_noise_std"),
+        ({"task": "planar_reach"}, "planar_reach"),
+    ],
+)
+def test_bad_obstacle_configs_name_the_field(config, field):
+    with pytest.raises(ValueError, match=field):
+        gymnasium.make(OBSTACLE, segments=2, config=config)
+
+
+def test_obstacle_env_refuses_bad_actions_before_adding_noise():
+    env = cc.PlanarReachObstacleEnv(segments=2)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"action\[3\] = NaN is not finite"):
+        env.step(np.array([0.0, 0.0, 0.0, np.nan], np.float32))
+    with pytest.raises(ValueError, match=r"action has shape \(5,\)"):
+        env.step(np.zeros(5, np.float32))
+    envs = cc.PlanarReachObstacleVectorEnv(num_envs=2, segments=2)
+    envs.reset(seed=0)
+    with pytest.raises(ValueError, match=r"actions\[1, 0\] = inf is not finite"):
+        envs.step(np.array([[0.0] * 4, [np.inf, 0, 0, 0]], np.float32))
+    obs, *_ = env.step(np.zeros(4, np.float32))
     assert np.all(np.isfinite(obs))

@@ -15,7 +15,8 @@ from gymnasium.utils.env_checker import check_env
 import complexity_curriculum as cc
 
 IDS = list(cc.ENV_IDS.items())
-DIMS = {"planar_reach": 88, "block_push": 96}
+DIMS = {"planar_reach": 88, "block_push": 96, "planar_reach_obstacle": 89}
+OBSTACLE = "complexity_curriculum/PlanarReachingObstacle-v0"
 
 
 @pytest.mark.parametrize("task,env_id", IDS)
@@ -134,6 +135,8 @@ def test_mjcf_parses_with_n_segments_per_actuator(task, env_id, segments):
     assert hinges(xml) == 4 * segments
     assert {a.get("name") for a in root.iter("motor")} == {"act0", "act1", "act2", "act3"}
     assert (root.find(".//body[@name='block']") is not None) == (task == "block_push")
+    has_obstacle = root.find(".//geom[@name='obstacle']") is not None
+    assert has_obstacle == (task == "planar_reach_obstacle")
 
 
 def test_seeds_select_episodes():
@@ -146,3 +149,37 @@ def test_seeds_select_episodes():
     # Without a seed the stream goes on: a new target.
     d, _ = env.reset()
     assert not np.array_equal(d[:2], c[:2])
+
+
+def test_obstacle_env_is_reaching_with_the_tip_angle_and_seeded_action_noise():
+    env = gymnasium.make(OBSTACLE, segments=2)
+    u = env.unwrapped
+    assert isinstance(u, cc.PlanarReachObstacleEnv) and u.task_name == "planar_reach_obstacle"
+    layout = u.layout
+    assert list(layout)[:5] == list(cc.layout("planar_reach"))
+    assert layout["tip_orientation_error_rad"][0] == slice(88, 89)
+    # Zero commands: only the noise moves the arm (the torque ramp would
+    # hide it behind a large command for the first steps).
+    action = np.zeros(4, np.float32)
+
+    def trace(env, seed):
+        obs, _ = env.reset(seed=seed)
+        out = [obs]
+        for _ in range(10):
+            obs, reward, terminated, truncated, info = env.step(action)
+            assert not terminated and not truncated
+            assert set(info) >= {"success", "is_success", "distance_cm", "diverged"}
+            assert "tip_to_block_cm" not in info
+            out.append(obs)
+        return np.stack(out)
+
+    # The noise comes from the env's seeded stream: same seed, same run.
+    a, b = trace(env, 5), trace(env, 5)
+    np.testing.assert_array_equal(a, b)
+    assert np.all(np.abs(a[:, layout["tip_orientation_error_rad"][0]]) <= np.pi)
+    # It acts: without it the same target and action apply no torque.
+    quiet = cc.PlanarReachObstacleEnv(segments=2, config={"env": {"action_noise_std": 0.0}})
+    c = trace(quiet, 5)
+    np.testing.assert_array_equal(a[0], c[0])
+    torque = layout["applied_torque_frac"][0]
+    assert np.all(c[:, torque] == 0) and np.all(a[1:, torque] != 0)

@@ -43,11 +43,19 @@ def replay(env, rec, seed):
             yield obs, reward, terminated or truncated, info, ep, t
 
 
+CLASSES = {
+    "planar_reach": cc.PlanarReachEnv,
+    "block_push": cc.BlockPushEnv,
+    "planar_reach_obstacle": cc.PlanarReachObstacleEnv,
+}
+TASKS = [("planar_reach", 2), ("block_push", 5), ("planar_reach_obstacle", 3)]
+
+
 def make(task, segments):
-    return cc.PlanarReachEnv(segments) if task == "planar_reach" else cc.BlockPushEnv(segments)
+    return CLASSES[task](segments)
 
 
-@pytest.mark.parametrize("task,segments", [("planar_reach", 2), ("block_push", 5)])
+@pytest.mark.parametrize("task,segments", TASKS)
 def test_single_env_replays_the_cli_recording_exactly(cli_bin, tmp_path, task, segments):
     # Recording runs mj_forward after every step (for the scene's bodies),
     # as the CLI's export does: with it on, the Python env is the CLI's.
@@ -63,15 +71,28 @@ def test_single_env_replays_the_cli_recording_exactly(cli_bin, tmp_path, task, s
         # The CLI stops an episode exactly where Python sees it end.
         assert done == (t == len(ep["actions"]) - 1)
     assert env.stop_recording()["episodes"] == 2
+    # The commands held (the obstacle's action noise drawn from the seeded
+    # stream) are the CLI's too; without noise they are the actions.
+    mine = cc.read_recording(tmp_path / "python.mcap")
+    assert len(mine["episodes"]) == len(rec["episodes"])
+    for got, want in zip(mine["episodes"], rec["episodes"]):
+        np.testing.assert_array_equal(got["applied_actions"], want["applied_actions"])
+        applied, actions = want["applied_actions"], want["actions"]
+        assert applied.shape == actions.shape and np.all(np.abs(applied) <= 1)
+        if task == "planar_reach_obstacle":
+            assert np.all(applied != actions)
+        else:
+            np.testing.assert_array_equal(applied, actions)
 
 
-@pytest.mark.parametrize("task,segments", [("planar_reach", 2), ("block_push", 5)])
+@pytest.mark.parametrize("task,segments", TASKS)
 def test_plain_env_matches_the_cli_to_rounding(cli_bin, tmp_path, task, segments):
     # Without recording there is no mj_forward between steps. The one that
     # recording runs leaves the solver's warm start alone (else a resting
     # PGS solve from another start differs by 1e-4); what it refreshes
     # still feeds pushing's contact solve in the last bits (measured: 1.5e-11
-    # over 2 episodes). Reaching has no contacts and is unchanged bit for bit.
+    # over 2 episodes; the obstacle's contacts likewise). Reaching has no
+    # contacts and is unchanged bit for bit.
     seed = 7
     rec = cli_export(cli_bin, tmp_path, task, segments, episodes=2, seed=seed)
     worst = 0.0
@@ -85,12 +106,18 @@ def test_plain_env_matches_the_cli_to_rounding(cli_bin, tmp_path, task, segments
         assert worst < 1e-9
 
 
-def test_vector_env_replays_the_cli_recording_exactly(cli_bin, tmp_path):
-    # Env 0 of a vector env draws from stream 0 of the seed, as the CLI's
-    # single env; NEXT_STEP inserts one reset step between episodes.
+VECTORS = {"planar_reach": cc.PlanarReachVectorEnv, "planar_reach_obstacle": cc.PlanarReachObstacleVectorEnv}
+
+
+@pytest.mark.parametrize("task", sorted(VECTORS))
+def test_vector_env_replays_the_cli_recording_exactly(cli_bin, tmp_path, task):
+    # Env 0 of a vector env draws from stream 0 of the seed (targets and
+    # action noise), as the CLI's single env; NEXT_STEP inserts one reset
+    # step between episodes. No recording: the obstacle's contacts are
+    # reproduced to rounding, as the plain single env's.
     seed = 3
-    rec = cli_export(cli_bin, tmp_path, "planar_reach", 3, episodes=2, seed=seed)
-    envs = cc.PlanarReachVectorEnv(num_envs=2, segments=3, threads=2)
+    rec = cli_export(cli_bin, tmp_path, task, 3, episodes=2, seed=seed)
+    envs = VECTORS[task](num_envs=2, segments=3, threads=2)
     envs.reset(seed=seed)
     for k, ep in enumerate(rec["episodes"]):
         if k > 0:
@@ -99,5 +126,9 @@ def test_vector_env_replays_the_cli_recording_exactly(cli_bin, tmp_path):
         for t, action in enumerate(ep["actions"]):
             actions = np.stack([action, -action]).astype(np.float32)
             obs, reward, *_ = envs.step(actions)
-            np.testing.assert_array_equal(obs[0].astype(np.float64), ep["observations"][t])
-            assert reward[0] == ep["rewards"][t]
+            if task == "planar_reach":
+                np.testing.assert_array_equal(obs[0].astype(np.float64), ep["observations"][t])
+                assert reward[0] == ep["rewards"][t]
+            else:
+                np.testing.assert_allclose(obs[0], ep["observations"][t], rtol=0, atol=1e-9)
+                assert reward[0] == pytest.approx(ep["rewards"][t], rel=1e-12, abs=1e-12)

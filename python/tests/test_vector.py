@@ -32,6 +32,20 @@ def test_make_vec_uses_the_rust_vector_env():
     envs.close()
 
 
+def test_make_vec_of_the_obstacle_task():
+    envs = gymnasium.make_vec(
+        "complexity_curriculum/PlanarReachingObstacle-v0", num_envs=3, segments=2
+    )
+    assert isinstance(envs.unwrapped, cc.PlanarReachObstacleVectorEnv)
+    obs, _ = envs.reset(seed=0)
+    assert obs.shape == (3, 89)
+    # Each env draws its own action noise: zero actions, other torques.
+    obs, *_ = envs.step(np.zeros((3, 4), np.float32))
+    torque = obs[:, cc.layout("planar_reach_obstacle")["applied_torque_frac"][0]]
+    assert len({tuple(t) for t in torque}) == 3
+    envs.close()
+
+
 def single_trace(seed, actions, episodes_at):
     """The Gymnasium sequence of one single env: steps, and a reset after
     each episode end (the NEXT_STEP vector env's reset step)."""

@@ -1,11 +1,12 @@
 """Gymnasium environments of soft robotic arms over complexity-curriculum's
-Rust/MuJoCo core: SoMoGym's planar reaching and block pushing at N segments
-per actuator.
+Rust/MuJoCo core: SoMoGym's planar reaching, block pushing and planar
+reaching around an obstacle at N segments per actuator.
 
 Importing the package registers::
 
     complexity_curriculum/PlanarReach-v0
     complexity_curriculum/BlockPush-v0
+    complexity_curriculum/PlanarReachingObstacle-v0
 
 for ``gymnasium.make(id, segments=N, config=...)`` (one env) and
 ``gymnasium.make_vec(id, num_envs=K, segments=N, ...)`` (the Rust vector
@@ -17,25 +18,46 @@ from __future__ import annotations
 import gymnasium
 
 from . import _core
-from .env import BlockPushEnv, PlanarReachEnv, SoftArmEnv, read_recording
-from .vector import BlockPushVectorEnv, PlanarReachVectorEnv, SoftArmVectorEnv
+from .env import (
+    BlockPushEnv,
+    PlanarReachEnv,
+    PlanarReachObstacleEnv,
+    SoftArmEnv,
+    read_recording,
+)
+from .vector import (
+    BlockPushVectorEnv,
+    PlanarReachObstacleVectorEnv,
+    PlanarReachVectorEnv,
+    SoftArmVectorEnv,
+)
 
 __all__ = [
     "SoftArmEnv",
     "PlanarReachEnv",
     "BlockPushEnv",
+    "PlanarReachObstacleEnv",
     "SoftArmVectorEnv",
     "PlanarReachVectorEnv",
     "BlockPushVectorEnv",
+    "PlanarReachObstacleVectorEnv",
     "read_recording",
     "layout",
     "ENV_IDS",
 ]
 
-#: Gymnasium ids of the two tasks.
+#: Gymnasium ids of the tasks. The obstacle task keeps SoMoGym's name of it.
 ENV_IDS = {
     "planar_reach": "complexity_curriculum/PlanarReach-v0",
     "block_push": "complexity_curriculum/BlockPush-v0",
+    "planar_reach_obstacle": "complexity_curriculum/PlanarReachingObstacle-v0",
+}
+
+#: The class name stem of each task (``{stem}Env``, ``{stem}VectorEnv``).
+_CLASS_STEMS = {
+    "planar_reach": "PlanarReach",
+    "block_push": "BlockPush",
+    "planar_reach_obstacle": "PlanarReachObstacle",
 }
 
 
@@ -50,7 +72,7 @@ def _register() -> None:
     for task, env_id in ENV_IDS.items():
         if env_id in gymnasium.registry:
             continue
-        name = "PlanarReach" if task == "planar_reach" else "BlockPush"
+        name = _CLASS_STEMS[task]
         gymnasium.register(
             id=env_id,
             entry_point=f"complexity_curriculum.env:{name}Env",

@@ -30,10 +30,12 @@ def read_recording(path: "str | os.PathLike[str]") -> Dict[str, Any]:
 class SoftArmEnv(gymnasium.Env):
     """A soft arm of 4 actuators at ``segments`` per actuator on ``task``.
 
-    Observations are the task's 88 (reaching) or 96 (pushing) float32
-    fields, the same at every N (``self.layout``: field name -> (slice,
-    meaning)); actions are 4 torques in [-1, 1] (fractions of full torque,
-    clipped, ramped as in SoMoGym). ``terminated`` is the task's own end
+    Observations are the task's 88 (reaching), 96 (pushing) or 89 (reaching
+    around the obstacle) float32 fields, the same at every N
+    (``self.layout``: field name -> (slice, meaning)); actions are 4 torques
+    in [-1, 1] (fractions of full torque, clipped, ramped as in SoMoGym; the
+    obstacle task adds SoMoGym's Gaussian action noise from the env's own
+    random stream, so a seed still fixes the episode). ``terminated`` is the task's own end
     (block pushing: the block left the table's 16 cm radius); ``truncated``
     is the time limit (``env.episode_steps`` of the config) or a diverged
     simulation (``info["diverged"]``; the observation is then the rest
@@ -44,11 +46,12 @@ class SoftArmEnv(gymnasium.Env):
     Rendering and recording run MuJoCo's forward pass after each step (for
     the bodies' positions), as the CLI's ``export`` does; on pushing that
     changes the trajectory in the last bits (below 1e-14 m over two
-    episodes), on reaching not at all.
+    episodes; the obstacle's contacts likewise), on reaching not at all.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": _ACTION_RATE_HZ}
-    #: The task of the subclasses (planar_reach, block_push).
+    #: The task of the subclasses (planar_reach, block_push,
+    #: planar_reach_obstacle).
     task_name: str = ""
 
     def __init__(
@@ -78,7 +81,7 @@ class SoftArmEnv(gymnasium.Env):
         self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
     ) -> Tuple[np.ndarray, Dict[str, Any]]:
         """Starts an episode. ``seed`` restarts the env's random stream
-        (targets, block noise); without one the stream goes on (the first
+        (targets, block noise, action noise); without one the stream goes on (the first
         reset draws a seed from Gymnasium's ``np_random``).
         ``options={"segments": n}`` switches N first (see ``set_segments``)."""
         super().reset(seed=seed)
@@ -169,3 +172,13 @@ class BlockPushEnv(SoftArmEnv):
 
     def __init__(self, segments: int = 5, config: ConfigArg = None, render_mode: Optional[str] = None):
         super().__init__("block_push", segments, config, render_mode)
+
+
+class PlanarReachObstacleEnv(SoftArmEnv):
+    """SoMoGym's planar reaching around an obstacle (89 observations: the
+    reaching 88 and the tip orientation error; action noise 0.1)."""
+
+    task_name = "planar_reach_obstacle"
+
+    def __init__(self, segments: int = 5, config: ConfigArg = None, render_mode: Optional[str] = None):
+        super().__init__("planar_reach_obstacle", segments, config, render_mode)

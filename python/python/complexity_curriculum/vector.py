@@ -191,3 +191,13 @@ class BlockPushVectorEnv(SoftArmVectorEnv):
 
     def __init__(self, num_envs: int = 1, **kwargs: Any) -> None:
         super().__init__("block_push", num_envs, **kwargs)
+
+
+class PlanarReachObstacleVectorEnv(SoftArmVectorEnv):
+    """Planar reaching around an obstacle, vectorized in Rust (env ``i``'s
+    action noise from its own stream ``i``)."""
+
+    task_name = "planar_reach_obstacle"
+
+    def __init__(self, num_envs: int = 1, **kwargs: Any) -> None:
+        super().__init__("planar_reach_obstacle", num_envs, **kwargs)
