@@ -103,20 +103,20 @@ const PUSH_TABLE: [(usize, f64); 6] = [
 ];
 /// Three physics steps per 10 ms action.
 const PUSH_DT_S: f64 = 0.01 / 3.0;
-/// Reaching around the obstacle: (N, step in s), Euler everywhere:
-/// pushing's 10/3 ms, NOT a measured faithful step. Pushing's, not
-/// reaching's 5 ms: the arm touches the obstacle through the same contact
-/// skin as pushing's block (reaching's folded Euler step needs a scene
-/// without contact). The judge (random episodes, none skipped, and the two
-/// scripted sweeps into the obstacle) fails it at N=5: backbone RMS / max
-/// 1.10 / 6.25 mm at 10/3 ms, and still 0.56 / 3.70 mm at 1 ms, so the
-/// error is not first order in dt: the arm's path in contact is sensitive
-/// (which way it slides round the obstacle), as pushing's arm is once it
-/// hits the block, and the judge must set such episodes apart before a
-/// step can be measured (issue 24, open).
+/// Reaching around the obstacle: (N, step in s), Euler everywhere, the
+/// damping folded into the contact solve. The judge classifies each
+/// episode's outcome against the obstacle (free, near side, round its far
+/// side, under it; `fidelity::outcome`) and holds the bounds on the
+/// episodes whose outcome agrees with the 0.1 ms reference's (14 episodes:
+/// 12 random, none skipped, and the two sweeps into the obstacle). 10/3 ms
+/// passes from N=4 on (backbone RMS / max 0.044 / 0.21-0.25 mm, no outcome
+/// differing, floor 0 %) but not at N=1 and 2 (max 0.528 / 0.523 mm), where
+/// 2.5 ms does (0.070 / 0.418 and 0.038 / 0.199 mm; 2 ms 0.055 / 0.311 and
+/// 0.056 / 0.344). `fidelity --task planar_reach_obstacle --segments N
+/// [--dt S]`.
 const OBSTACLE_TABLE: [(usize, f64); 6] = [
-    (1, PUSH_DT_S),
-    (2, PUSH_DT_S),
+    (1, 0.0025),
+    (2, 0.0025),
     (5, PUSH_DT_S),
     (10, PUSH_DT_S),
     (15, PUSH_DT_S),

@@ -22,10 +22,9 @@ use complexity_curriculum::task::TaskKind;
 
 #[test]
 fn every_default_setting_is_faithful_at_n_2_10_20() {
-    // Not reaching around the obstacle: its default (pushing's step) is
-    // not a measured faithful one, and the judge does not yet tell its
-    // contact sensitivity from step error (`physics_table`).
-    for task in [TaskKind::PlanarReach, TaskKind::BlockPush] {
+    // The obstacle's judge sets apart episodes whose outcome (which side
+    // of the obstacle) differs from the reference's (`fidelity::outcome`).
+    for task in TaskKind::ALL {
         let config = Config::default_for(task);
         for n in [2, 10, 20] {
             let r = measure_default(&config, n, DEFAULT_SEEDS).unwrap();
@@ -45,12 +44,13 @@ fn the_table_divides_the_action_time_and_uses_the_next_larger_entry() {
             let ratio = config.env.action_time_s / p.physics_dt_s;
             assert!((ratio - ratio.round()).abs() < 1e-9, "{task} N={n}: {p:?}");
             assert_eq!(config.physics_for(n).physics_dt_s, p.physics_dt_s);
-            // Between entries: never a larger step than the next larger N's.
-            let above = default_physics(task, (n + 1).min(20));
-            assert!(
-                p.physics_dt_s >= above.physics_dt_s || n >= 20,
-                "{task} N={n}"
-            );
+            // Between entries: the next larger entry's step (the tables
+            // hold N = 1, 2, 5, 10, 15, 20), which was judged on a finer arm.
+            let entry = [1, 2, 5, 10, 15, 20]
+                .into_iter()
+                .find(|&e| e >= n)
+                .unwrap_or(20);
+            assert_eq!(p, default_physics(task, entry), "{task} N={n}");
         }
         assert_eq!(default_physics(task, 3), default_physics(task, 5));
         assert_eq!(default_physics(task, 23), default_physics(task, 20));
