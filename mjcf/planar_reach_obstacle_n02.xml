@@ -24,7 +24,8 @@
     <body name="target" mocap="true" pos="0 0 -0.07">
       <site name="target" size="0.004" rgba="0.1 0.8 0.2 0.8"/>
     </body>
-    <geom name="obstacle" type="cylinder" size="0.01" fromto="-0.015 0.015 -0.06 0.015 0.015 -0.06" contype="0" conaffinity="2" friction="0.25 0.005 0.0001" rgba="0.45 0.45 0.5 1"/>
+    <geom name="obstacle" type="capsule" size="0.01" fromto="-0.015 0.015 -0.06 0.015 0.015 -0.06" contype="0" conaffinity="2" friction="0.25 0.005 0.0001" group="3" rgba="0.45 0.45 0.5 0.3"/>
+    <geom name="obstacle_visual" type="cylinder" size="0.01" fromto="-0.015 0.015 -0.06 0.015 0.015 -0.06" contype="0" conaffinity="0" rgba="0.45 0.45 0.5 1"/>
     <body name="base" pos="0 0 0">
       <geom name="base" fromto="0 0 0 0 0 -0.00625"/>
       <geom name="skin0" type="sphere" size="0.005" pos="0 0 -0.000625" group="3" rgba="0.85 0.55 0.2 0.3"/>

@@ -111,7 +111,7 @@ const PUSH_DT_S: f64 = 0.01 / 3.0;
 /// 12 random, none skipped, and the two sweeps into the obstacle). 10/3 ms
 /// passes from N=4 on (backbone RMS / max 0.044 / 0.21-0.25 mm, no outcome
 /// differing, floor 0 %) but not at N=1 and 2 (max 0.528 / 0.523 mm), where
-/// 2.5 ms does (0.070 / 0.418 and 0.038 / 0.199 mm; 2 ms 0.055 / 0.311 and
+/// 2.5 ms does (0.071 / 0.399 and 0.039 / 0.199 mm; 2 ms 0.055 / 0.311 and
 /// 0.056 / 0.344). `fidelity --task planar_reach_obstacle --segments N
 /// [--dt S]`.
 const OBSTACLE_TABLE: [(usize, f64); 6] = [

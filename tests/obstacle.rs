@@ -26,6 +26,9 @@ const MAX_PENETRATION_M: f64 = 0.0003;
 /// How far it may sink once pressed against it at the end of the sweep, m
 /// (measured 0.08 / 0.10 / 0.11 mm).
 const MAX_PRESSED_PENETRATION_M: f64 = 0.0003;
+/// How far the arm's path on the capsule obstacle may part from its path on
+/// the cylinder, m (measured: 0.0029 mm at N=2, 0.0007 at N=10).
+const MAX_CAPSULE_CYLINDER_M: f64 = 2e-5;
 
 fn model(task: TaskKind, n: usize, noise: f64) -> Arc<EnvModel> {
     let mut c = Config::default_for(task);
@@ -368,4 +371,67 @@ fn action_noise_is_somogyms_and_only_this_tasks() {
     env.step(&[0.3, -2.0, f32::NAN, 0.7], &mut obs, &mut fin)
         .unwrap();
     assert_eq!(env.held_action(), &[0.3, -1.0, 0.0, 0.7]);
+}
+
+#[test]
+fn the_capsule_meets_the_arm_as_the_cylinder_did() {
+    // The arm collides with a capsule of the cylinder's radius and length
+    // (MuJoCo 2.2's sphere-capsule test is analytic, its sphere-cylinder
+    // test the general convex one). Where the planar arm can reach it the
+    // two are one surface: the sweep into it and noisy random episodes
+    // that press on it follow the same paths.
+    let config = Config::default_for(TASK);
+    for n in [2, 10] {
+        let capsule = EnvModel::build(&config, n).unwrap();
+        let xml = complexity_curriculum::scene::scene_xml(&config, n).unwrap();
+        let cylinder_xml = xml.replacen(
+            "name=\"obstacle\" type=\"capsule\"",
+            "name=\"obstacle\" type=\"cylinder\"",
+            1,
+        );
+        assert_ne!(xml, cylinder_xml, "the scene's obstacle is a capsule");
+        let cylinder = EnvModel::from_xml(&config, n, cylinder_xml).unwrap();
+        let mut worst_m = 0.0f64;
+        let mut touching = 0;
+        for episode in 0..4u64 {
+            let mut paths = Vec::new();
+            for m in [&capsule, &cylinder] {
+                let mut env = Env::new(m.clone(), episode, 0).unwrap();
+                let mut obs = vec![0.0f32; m.obs_dim()];
+                let mut fin = obs.clone();
+                env.reset(&mut obs).unwrap();
+                let mut path = Vec::new();
+                for k in 0..99 {
+                    let a = if episode == 0 {
+                        [1.0f32; 4]
+                    } else {
+                        let t = (episode * 100 + k) as f32;
+                        [0.8 * (0.07 * t).sin() + 0.2, 0.6, (0.05 * t).cos(), 0.3]
+                    };
+                    env.step(&a, &mut obs, &mut fin).unwrap();
+                    path.push(centre_line(&mut env));
+                }
+                paths.push(path);
+            }
+            for (a, b) in paths[0].iter().zip(&paths[1]) {
+                touching += usize::from(clearance_m(a) < 1e-4);
+                for (p, q) in a.iter().zip(b) {
+                    worst_m = worst_m.max((p[0] - q[0]).hypot(p[1] - q[1]));
+                }
+            }
+        }
+        println!(
+            "N={n}: capsule vs cylinder, worst {:.4} mm over {touching} touching steps",
+            worst_m * 1e3
+        );
+        assert!(
+            touching > 50,
+            "N={n}: the episodes press on the obstacle ({touching})"
+        );
+        assert!(
+            worst_m < MAX_CAPSULE_CYLINDER_M,
+            "N={n}: {:.4} mm apart",
+            worst_m * 1e3
+        );
+    }
 }

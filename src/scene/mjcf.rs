@@ -301,28 +301,46 @@ fn write_block(w: &mut XmlWriter, scene: &SceneSpec, block: &BlockSpec) {
     w.close();
 }
 
-/// The obstacle: a static geom of the world, a cylinder whose axis is the
-/// plane's normal (`fromto` its two end centres), touching only the arm.
+/// The obstacle: static geoms of the world whose axis is the plane's normal
+/// (`fromto` its two end centres). The arm touches a capsule: where the arm
+/// can reach it (within the half-length of the plane, the arm's radius being
+/// below it) a capsule is the cylinder, and MuJoCo 2.2 collides a sphere
+/// with a capsule analytically, with a cylinder through its general convex
+/// test. The cylinder beside it is what a viewer shows (it collides with
+/// nothing).
 fn write_obstacle(w: &mut XmlWriter, scene: &SceneSpec, obstacle: &ObstacleSpec) {
     let centre = scene.frame.to_world(obstacle.centre_plane_m);
     let normal = scene.frame.hinge_axis();
     let end = |sign: f64| {
         std::array::from_fn::<f64, 3, _>(|i| centre[i] + sign * obstacle.half_length_m * normal[i])
     };
-    let (a, b) = (end(-1.0), end(1.0));
+    let fromto = format!("{} {}", nums(&end(-1.0)), nums(&end(1.0)));
     w.leaf(
         "geom",
         &[
             ("name", "obstacle".into()),
-            ("type", "cylinder".into()),
+            ("type", "capsule".into()),
             ("size", num(obstacle.radius_m)),
-            ("fromto", format!("{} {}", nums(&a), nums(&b))),
+            ("fromto", fromto.clone()),
             ("contype", "0".into()),
             ("conaffinity", OBSTACLE_CONAFFINITY.to_string()),
             (
                 "friction",
                 format!("{} 0.005 0.0001", num(obstacle.friction)),
             ),
+            ("group", "3".into()),
+            ("rgba", "0.45 0.45 0.5 0.3".into()),
+        ],
+    );
+    w.leaf(
+        "geom",
+        &[
+            ("name", "obstacle_visual".into()),
+            ("type", "cylinder".into()),
+            ("size", num(obstacle.radius_m)),
+            ("fromto", fromto),
+            ("contype", "0".into()),
+            ("conaffinity", "0".into()),
             ("rgba", "0.45 0.45 0.5 1".into()),
         ],
     );
