@@ -58,7 +58,8 @@ ppo:
   norm_adv: true                 # normalize advantages per minibatch
   clip_coef: 0.2                 # surrogate clipping range
   clip_vloss: true               # clip the value change as well
-  ent_coef: 0.0                  # entropy bonus weight
+  ent_coef: 0.005                # entropy bonus weight (issue 28: without it the log-std fell to -2.3 and
+                                 # the worst of tuning seeds 1-3 ended at 83 %; with it 91.5 %)
   vf_coef: 0.5                   # value loss weight
   max_grad_norm: 0.5             # global gradient-norm clip
   target_kl: null                # stop an update early above this KL (nats); null = never
@@ -72,7 +73,8 @@ ppo:
   adam_eps: 1.0e-5               # Adam epsilon
 
 train:
-  total_steps: 2500000          # env steps to train (--steps); ~2 min with the curriculum (EXPERIMENTS.md)
+  total_steps: 8000000          # env steps to train (--steps); ~80 s with the curriculum on a quiet 2-core
+                                # machine, most of it at N=2 (issue 28: 2.5M left the worst tuning seed at 67 %)
   segments: 5                    # segments per actuator at one fidelity (--segments)
   env_threads: 2                 # rollout workers (--threads): each steps its chunk of the envs with its own
                                  # policy copy for the whole rollout; the update runs between rollouts (it
@@ -92,9 +94,11 @@ curriculum:
   # Measured (EXPERIMENTS.md, issue 13; 5 seeds, 2.5M steps, judged at N=15): `fixed` with 80 %
   # of the budget at N=2 and N=5 reaches 90 % of constant N=15's final success in <= 0.24x its
   # wall time and ends 9 +- 7 points higher (79 % vs 70 % at N=15); `gap` 80 %, <= 0.29x.
+  # Issue 28 (tuning seeds 1-3): 8M steps at 80 / 10 / 10 % raised the worst seed from 67 % to
+  # 83 % at N=15 (policies of the free arm hold at every N, so the cheap N=2 carries most of it).
   stages: [2, 5, 15]             # segments per actuator of each stage, rising
   rule: fixed                    # fixed | adaptive | gap (transfer gap, needs eval_every_steps)
-  stage_fractions: [4, 4, 2]     # fixed rule: share of the step budget per stage (40/40/20 %)
+  stage_fractions: [8, 1, 1]     # fixed rule: share of the step budget per stage (80/10/10 %)
   success_threshold: 0.6         # adaptive: smoothed training success that ends a stage
   window_updates: 5              # adaptive: updates averaged for success and plateau (16k steps)
   plateau_min_gain: 20.0         # adaptive: smoothed return gain (per window) below which a stage has plateaued
