@@ -364,6 +364,22 @@ mod tests {
             e.to_string().contains("arm.damping_time_s differs (0.01)"),
             "{e}"
         );
+        // Pushing's table holds for the folded step up to its skin, and for
+        // mj_step's order only up to the softer skin it was measured with.
+        let push = TaskKind::BlockPush;
+        let stiff = "contact:\n  impedance: [0.99, 0.995]\n";
+        let e = Config::from_yaml_over_defaults(push, stiff, "t").unwrap_err();
+        assert!(e.to_string().contains("contact.impedance differs"), "{e}");
+        let soft = "contact:\n  impedance: [0.9, 0.95]\n";
+        Config::from_yaml_over_defaults(push, soft, "t").unwrap();
+        let unfolded = "physics:\n  fold_damping: false\n";
+        let e = Config::from_yaml_over_defaults(push, unfolded, "t").unwrap_err();
+        assert!(
+            e.to_string().contains("physics.fold_damping differs"),
+            "{e}"
+        );
+        let before = "physics:\n  fold_damping: false\ncontact:\n  impedance: [0.9, 0.95]\n";
+        Config::from_yaml_over_defaults(push, before, "t").unwrap();
     }
 
     #[test]
