@@ -6,12 +6,12 @@
   Per hinge: stiffness EI*N/L_act = 0.2 N m/rad, damping = stiffness x 0.04 s = 0.008 N m s/rad
   Per segment: length 0.0025 m, mass 0.00025 kg (half of each at the two arm ends)
   Actuation: one motor per actuator on a fixed tendon (coefficient 1 on each of its N hinges); full torque 0.0572 N m bends a free actuator by 2.86 rad
-  Contact: a skin of 80 spheres of the arm's radius at fixed arc positions (every 0.00125 m; geoms skin0..), which alone collide (the capsules only show the arm), so the arm's contact points and their softness are the same at every N; solref 0.02 s, solimp 0.95 0.99 (impedance at 0 and 1 mm), friction 2; the contacts are the explicit pairs under <contact> (each sphere with the block), nothing else collides
+  Contact: a skin of 80 spheres of the arm's radius at fixed arc positions (every 0.00125 m; geoms skin0..), which alone collide (the capsules only show the arm), so the arm's contact points and their softness are the same at every N; solref 0.02 s, solimp 0.95 0.99 (impedance at 0 and 1 mm), friction 2; the contacts are the explicit pairs under <contact> (each sphere with the block), nothing else collides (every geom's contype and conaffinity are 0)
   Physics: dt 0.00333333333 s, integrator Euler, solver Newton; hinge damping written as 0.0082 N m s/rad: + 0.3 x dt x stiffness, the spring-midpoint correction of Euler's step (vanishes as dt -> 0)
 -->
 <mujoco model="block_push_n10">
   <compiler angle="radian" inertiafromgeom="false"/>
-  <option timestep="0.00333333333" integrator="Euler" gravity="0 0 -9.81" solver="Newton" iterations="100" tolerance="1e-8" jacobian="auto" collision="predefined">
+  <option timestep="0.00333333333" integrator="Euler" gravity="0 0 -9.81" solver="Newton" iterations="100" tolerance="1e-8" jacobian="auto">
   </option>
   <default>
     <joint type="hinge" axis="0 0 -1" stiffness="0.2" damping="0.0082" springref="0"/>
@@ -21,14 +21,14 @@
     </default>
   </default>
   <worldbody>
-    <geom name="floor" type="plane" size="0.3 0.3 0.01" contype="1" conaffinity="0" friction="2 0.005 0.0001" rgba="0.8 0.8 0.8 1"/>
+    <geom name="floor" type="plane" size="0.3 0.3 0.01" contype="0" conaffinity="0" friction="2 0.005 0.0001" rgba="0.8 0.8 0.8 1"/>
     <body name="target" mocap="true" pos="0.05 0.01 0.005">
       <site name="target" size="0.004" rgba="0.1 0.8 0.2 0.8"/>
     </body>
     <body name="block" pos="0.03 0.065 0.005">
       <freejoint name="block"/>
       <inertial pos="0 0 0" mass="0.001" diaginertia="1.66666667e-8 1.66666667e-8 1.66666667e-8"/>
-      <geom name="block" type="box" size="0.005 0.005 0.005" contype="1" conaffinity="3" friction="2 0.005 0.0001" rgba="0.2 0.4 0.9 1"/>
+      <geom name="block" type="box" size="0.005 0.005 0.005" contype="0" conaffinity="0" friction="2 0.005 0.0001" rgba="0.2 0.4 0.9 1"/>
     </body>
     <body name="base" pos="0 0 0.005">
       <geom name="base" fromto="0 0 0 0 0.00125 0"/>

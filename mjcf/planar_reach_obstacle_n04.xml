@@ -6,12 +6,12 @@
   Per hinge: stiffness EI*N/L_act = 0.08 N m/rad, damping = stiffness x 0.04 s = 0.0032 N m s/rad
   Per segment: length 0.00625 m, mass 0.000625 kg (half of each at the two arm ends)
   Actuation: one motor per actuator on a fixed tendon (coefficient 1 on each of its N hinges); full torque 0.0572 N m bends a free actuator by 2.86 rad
-  Contact: a skin of 80 spheres of the arm's radius at fixed arc positions (every 0.00125 m; geoms skin0..), which alone collide (the capsules only show the arm), so the arm's contact points and their softness are the same at every N; solref 0.02 s, solimp 0.9 0.95 (impedance at 0 and 1 mm), friction 0.25; the contacts are the explicit pairs under <contact> (each sphere with the obstacle), nothing else collides
+  Contact: a skin of 80 spheres of the arm's radius at fixed arc positions (every 0.00125 m; geoms skin0..), which alone collide (the capsules only show the arm), so the arm's contact points and their softness are the same at every N; solref 0.02 s, solimp 0.9 0.95 (impedance at 0 and 1 mm), friction 0.25; the contacts are the explicit pairs under <contact> (each sphere with the obstacle), nothing else collides (every geom's contype and conaffinity are 0)
   Physics: dt 0.00333333333 s, integrator Euler, solver Newton; hinge damping written as 0.00328 N m s/rad: + 0.3 x dt x stiffness, the spring-midpoint correction of Euler's step (vanishes as dt -> 0)
 -->
 <mujoco model="planar_reach_obstacle_n04">
   <compiler angle="radian" inertiafromgeom="false"/>
-  <option timestep="0.00333333333" integrator="Euler" gravity="0 0 -2.4525" solver="Newton" iterations="100" tolerance="1e-8" jacobian="auto" collision="predefined">
+  <option timestep="0.00333333333" integrator="Euler" gravity="0 0 -2.4525" solver="Newton" iterations="100" tolerance="1e-8" jacobian="auto">
   </option>
   <default>
     <joint type="hinge" axis="1 0 0" stiffness="0.08" damping="0.00328" springref="0"/>
@@ -24,7 +24,7 @@
     <body name="target" mocap="true" pos="0 0 -0.07">
       <site name="target" size="0.004" rgba="0.1 0.8 0.2 0.8"/>
     </body>
-    <geom name="obstacle" type="capsule" size="0.01" fromto="-0.015 0.015 -0.06 0.015 0.015 -0.06" contype="0" conaffinity="2" friction="0.25 0.005 0.0001" group="3" rgba="0.45 0.45 0.5 0.3"/>
+    <geom name="obstacle" type="capsule" size="0.01" fromto="-0.015 0.015 -0.06 0.015 0.015 -0.06" contype="0" conaffinity="0" friction="0.25 0.005 0.0001" group="3" rgba="0.45 0.45 0.5 0.3"/>
     <geom name="obstacle_visual" type="cylinder" size="0.01" fromto="-0.015 0.015 -0.06 0.015 0.015 -0.06" contype="0" conaffinity="0" rgba="0.45 0.45 0.5 1"/>
     <body name="base" pos="0 0 0">
       <geom name="base" fromto="0 0 0 0 0 -0.003125"/>

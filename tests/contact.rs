@@ -126,7 +126,17 @@ fn dynamic_collision_xml(config: &Config, n: usize) -> String {
         .expect("a skin scene lists its pairs");
     let end = xml.rfind("</contact>").unwrap() + "</contact>".len();
     let mut xml = format!("{}{}", &xml[..start], &xml[end..]);
-    xml = xml.replace(" collision=\"predefined\"", "");
+    // The pair scene writes every bit mask as 0; the dynamic one let the
+    // block meet the floor (1 & 3) and the skin (2 & 3).
+    xml = xml
+        .replace(
+            "type=\"plane\" size=\"0.3 0.3 0.01\" contype=\"0\" conaffinity=\"0\"",
+            "type=\"plane\" size=\"0.3 0.3 0.01\" contype=\"1\" conaffinity=\"0\"",
+        )
+        .replace(
+            "type=\"box\" size=\"0.005 0.005 0.005\" contype=\"0\" conaffinity=\"0\"",
+            "type=\"box\" size=\"0.005 0.005 0.005\" contype=\"1\" conaffinity=\"3\"",
+        );
     let [dmin, dmax] = config.contact.impedance;
     xml.replace(
         "group=\"3\"",

@@ -81,3 +81,33 @@ fn three_seconds_of_random_actions_stay_finite_at_every_n() {
         }
     }
 }
+
+#[test]
+fn scenes_with_a_skin_collide_only_through_their_pairs_in_any_mujoco() {
+    // MuJoCo 3.0 removed `collision="predefined"` (today's MuJoCo refuses
+    // the file): a scene that collides through pairs says so by giving
+    // every geom zero bit masks, and the model skips 2.2's broadphase.
+    for task in [TaskKind::BlockPush, TaskKind::PlanarReachObstacle] {
+        for n in COMMITTED_SEGMENTS {
+            let xml = committed(task, n);
+            assert!(!xml.contains("collision="), "{task} N={n}");
+            assert!(xml.contains("<pair"), "{task} N={n}");
+            for line in xml.lines().filter(|l| l.contains("<geom")) {
+                let masks_zero = !line.contains("contype=") || line.contains("contype=\"0\"");
+                let affinity_zero =
+                    !line.contains("conaffinity=") || line.contains("conaffinity=\"0\"");
+                assert!(masks_zero && affinity_zero, "{task} N={n}: {line}");
+            }
+            let model = Model::from_xml(&xml).unwrap();
+            assert_eq!(model.collision_mode(), 1, "{task} N={n}: pairs only");
+        }
+    }
+    // A scene whose geoms collide dynamically keeps MuJoCo's default mode.
+    let dynamic = Model::from_xml(
+        r#"<mujoco><worldbody><geom type="plane" size="1 1 1"/>
+           <body pos="0 0 1"><freejoint/><geom type="sphere" size="0.1"/></body>
+           </worldbody></mujoco>"#,
+    )
+    .unwrap();
+    assert_eq!(dynamic.collision_mode(), 0);
+}

@@ -1,36 +1,52 @@
 //! The arm's MJCF: hinge and capsule defaults, the nested chain of
-//! segment bodies, and one tendon-driven motor per actuator.
+//! segment bodies, and one tendon-driven motor per actuator and axis.
+//!
+//! A planar arm has one hinge per segment boundary; an arm with a side axis
+//! (a finger) has both axes' hinges there (or one of them, in turn), the
+//! first axis's hinge lines `neutral_axis_offset_m` off the centre line. A
+//! scene with several arms (the hand) writes each with its own name prefix.
 
 use super::plane::PlaneFrame;
 use super::skin::{write_skin_of_body, ContactSkin};
-use super::spec::{ArmSpec, Discretization};
+use super::spec::{ArmSpec, Axis, Discretization};
 use crate::xml::{num, nums, XmlWriter};
 
+/// The default class of the side axis's hinges.
+pub const SIDE_CLASS: &str = "side";
+
 /// Writes `<default>`: every hinge about the plane's normal with the
-/// segment's stiffness and `hinge_damping_n_m_s_per_rad`, every geom a
-/// capsule of the arm's radius colliding as `(contype, sliding friction)`
-/// (None: with nothing; the scene passes None when a contact skin collides
-/// instead); then `classes` writes the scene's own default classes inside.
+/// segment's stiffness and `hinge_damping_n_m_s_per_rad[0]` (through the
+/// neutral axis), the side axis's in class [`SIDE_CLASS`] with `[1]`, every
+/// geom a capsule of the arm's radius colliding as `(contype, sliding
+/// friction)` (None: with nothing; the scene passes None when a contact skin
+/// collides instead); then `classes` writes the scene's own default classes
+/// inside.
 pub fn write_defaults(
     w: &mut XmlWriter,
     frame: &PlaneFrame,
     arm: &ArmSpec,
     disc: &Discretization,
-    hinge_damping_n_m_s_per_rad: f64,
+    hinge_damping_n_m_s_per_rad: [f64; 2],
     contact: Option<(u32, f64)>,
     classes: impl FnOnce(&mut XmlWriter),
 ) {
     w.open("default", &[]);
-    w.leaf(
-        "joint",
-        &[
-            ("type", "hinge".into()),
-            ("axis", nums(&frame.hinge_axis())),
-            ("stiffness", num(disc.joint_stiffness_n_m_per_rad)),
-            ("damping", num(hinge_damping_n_m_s_per_rad)),
-            ("springref", "0".into()),
-        ],
-    );
+    let mut joint = vec![
+        ("type", "hinge".to_string()),
+        ("axis", nums(&frame.hinge_axis())),
+    ];
+    if arm.neutral_axis_offset_m != 0.0 {
+        joint.push((
+            "pos",
+            nums(&frame.lateral.map(|x| x * arm.neutral_axis_offset_m)),
+        ));
+    }
+    joint.extend([
+        ("stiffness", num(disc.joint_stiffness_n_m_per_rad)),
+        ("damping", num(hinge_damping_n_m_s_per_rad[0])),
+        ("springref", "0".into()),
+    ]);
+    w.leaf("joint", &joint);
     let mut geom = vec![
         ("type", "capsule".to_string()),
         ("size", num(arm.radius_m)),
@@ -42,6 +58,19 @@ pub fn write_defaults(
     }
     geom.push(("rgba", "0.85 0.55 0.2 1".into()));
     w.leaf("geom", &geom);
+    if let Some((stiffness, _, _)) = disc.side {
+        w.open("default", &[("class", SIDE_CLASS.into())]);
+        w.leaf(
+            "joint",
+            &[
+                ("axis", nums(&frame.lateral)),
+                ("pos", "0 0 0".into()),
+                ("stiffness", num(stiffness)),
+                ("damping", num(hinge_damping_n_m_s_per_rad[1])),
+            ],
+        );
+        w.close();
+    }
     classes(w);
     w.close();
 }
@@ -62,36 +91,84 @@ fn cylinder_inertia(mass: f64, len: f64, r: f64, along: [f64; 3]) -> [f64; 3] {
     out
 }
 
-/// The chain: a fixed base half segment, then one body per hinge. Body k
-/// (k >= 1) starts at hinge k-1 and reaches the next hinge (or the tip for the
-/// last, a half segment), which carries the `tip` site. With `skin`, each
-/// body also carries the skin's spheres on its span.
+/// Principal inertia of a solid box (`len` along `along`, `width` along
+/// `across`, `thick` along the third world axis) about the world axes.
+fn box_inertia(mass: f64, (len, width, thick): (f64, f64, f64), along: [f64; 3], across: [f64; 3]) -> [f64; 3] {
+    let mut out = [0.0; 3];
+    for (i, o) in out.iter_mut().enumerate() {
+        // The extent along world axis i, then the inertia about it.
+        let extent = |axis: usize| {
+            if along[axis].abs() > 0.5 {
+                len
+            } else if across[axis].abs() > 0.5 {
+                width
+            } else {
+                thick
+            }
+        };
+        let (a, b) = ((i + 1) % 3, (i + 2) % 3);
+        *o = mass * (extent(a).powi(2) + extent(b).powi(2)) / 12.0;
+    }
+    out
+}
+
+/// The chain: a fixed base half segment, then one body per segment
+/// boundary. Body k (k >= 1) starts at boundary k-1 and reaches the next (or
+/// the tip for the last, a half segment), which carries the `tip` site (and
+/// the fingertip sphere). With `skin`, each body also carries the skin's
+/// spheres on its span. Every name starts with `prefix` (empty for a scene
+/// with one arm).
 pub fn write_chain(
     w: &mut XmlWriter,
     frame: &PlaneFrame,
     arm: &ArmSpec,
     disc: &Discretization,
     skin: Option<&ContactSkin>,
+    prefix: &str,
 ) {
     let l = disc.segment_length_m;
     let r = arm.radius_m;
     let arc = skin.map_or(Vec::new(), |s| s.arc_m(arm.length_m));
+    // A stadium's skin: a row of spheres at each end of the flat part.
+    let rows: Vec<f64> = match arm.width_m {
+        Some(width) if width > 2.0 * r => vec![-(0.5 * width - r), 0.5 * width - r],
+        _ => vec![0.0],
+    };
     let spheres = |w: &mut XmlWriter, body: usize, start_m: f64| {
         if skin.is_some() {
-            write_skin_of_body(w, (&arc, r), disc, (body, start_m, frame.along));
+            let across = frame.hinge_axis();
+            write_skin_of_body(w, (&arc, r), disc, (body, start_m, frame.along), (&rows, across), prefix);
         }
+    };
+    let segment_geom = |len: f64| -> Vec<(&'static str, String)> {
+        match arm.width_m {
+            // A stadium: the box that shows it (the skin collides).
+            Some(width) => {
+                let half: [f64; 3] = std::array::from_fn(|i| {
+                    0.5 * (frame.along[i].abs() * len
+                        + frame.hinge_axis()[i].abs() * width
+                        + frame.lateral[i].abs() * 2.0 * r)
+                });
+                vec![
+                    ("type", "box".into()),
+                    ("size", nums(&half)),
+                    ("pos", nums(&frame.along_m(0.5 * len))),
+                ]
+            }
+            None => vec![("fromto", format!("0 0 0 {}", nums(&frame.along_m(len))))],
+        }
+    };
+    let inertia = |mass: f64, len: f64| match arm.width_m {
+        Some(width) => box_inertia(mass, (len, width, 2.0 * r), frame.along, frame.hinge_axis()),
+        None => cylinder_inertia(mass, len, r, frame.along),
     };
     w.open(
         "body",
-        &[("name", "base".into()), ("pos", nums(&frame.origin_m))],
+        &[("name", format!("{prefix}base")), ("pos", nums(&frame.origin_m))],
     );
-    w.leaf(
-        "geom",
-        &[
-            ("name", "base".into()),
-            ("fromto", format!("0 0 0 {}", nums(&frame.along_m(0.5 * l)))),
-        ],
-    );
+    let mut base_geom = vec![("name", format!("{prefix}base"))];
+    base_geom.extend(segment_geom(0.5 * l));
+    w.leaf("geom", &base_geom);
     spheres(w, 0, 0.0);
     for j in 0..disc.joints {
         let last = j + 1 == disc.joints;
@@ -102,9 +179,7 @@ pub fn write_chain(
             disc.segment_mass_kg
         };
         let offset = if j == 0 { 0.5 * l } else { l };
-        let actuator = disc.actuator_of_joint(j);
-        let within = j % disc.segments;
-        let name = format!("a{actuator}s{within}");
+        let name = format!("{prefix}{}", disc.hinge_name(j, Axis::Bend));
         w.open(
             "body",
             &[
@@ -112,36 +187,38 @@ pub fn write_chain(
                 ("pos", nums(&frame.along_m(offset))),
             ],
         );
-        w.leaf("joint", &[("name", name.clone())]);
+        for &axis in disc.axes_at(j) {
+            let hinge = format!("{prefix}{}", disc.hinge_name(j, axis));
+            match axis {
+                Axis::Bend => w.leaf("joint", &[("name", hinge)]),
+                Axis::Side => w.leaf("joint", &[("name", hinge), ("class", SIDE_CLASS.into())]),
+            }
+        }
         w.leaf(
             "inertial",
             &[
                 ("pos", nums(&frame.along_m(0.5 * len))),
                 ("mass", num(mass)),
-                (
-                    "diaginertia",
-                    nums(&cylinder_inertia(mass, len, r, frame.along)),
-                ),
+                ("diaginertia", nums(&inertia(mass, len))),
             ],
         );
-        w.leaf(
-            "geom",
-            &[
-                ("name", name),
-                ("fromto", format!("0 0 0 {}", nums(&frame.along_m(len)))),
-            ],
-        );
+        let mut geom = vec![("name", name)];
+        geom.extend(segment_geom(len));
+        w.leaf("geom", &geom);
         spheres(w, j + 1, (j as f64 + 0.5) * l);
         if last {
             w.leaf(
                 "site",
                 &[
-                    ("name", "tip".into()),
+                    ("name", format!("{prefix}tip")),
                     ("pos", nums(&frame.along_m(len))),
                     ("size", num(0.6 * r)),
                     ("rgba", "0.9 0.1 0.1 1".into()),
                 ],
             );
+            if let Some(tip) = &arm.tip {
+                write_fingertip(w, frame, tip, len, prefix);
+            }
         }
     }
     // The base and every segment body.
@@ -150,34 +227,87 @@ pub fn write_chain(
     }
 }
 
-/// One fixed tendon per actuator over its N hinges (coefficient 1), and a
-/// motor on each, limited to the full torque.
-pub fn write_actuation(w: &mut XmlWriter, arm: &ArmSpec, disc: &Discretization) {
-    let max = arm.max_torque_n_m();
+/// The fingertip sphere, a body of its own fixed to the last segment (its
+/// mass and inertia apart from the segment's).
+fn write_fingertip(
+    w: &mut XmlWriter,
+    frame: &PlaneFrame,
+    tip: &super::spec::TipSpec,
+    last_len_m: f64,
+    prefix: &str,
+) {
+    let centre: [f64; 3] = std::array::from_fn(|i| {
+        frame.along[i] * (last_len_m + tip.offset_m[1]) + frame.lateral[i] * tip.offset_m[0]
+    });
+    let inertia = 0.4 * tip.mass_kg * tip.radius_m * tip.radius_m;
+    w.open(
+        "body",
+        &[("name", format!("{prefix}fingertip")), ("pos", nums(&centre))],
+    );
+    w.leaf(
+        "inertial",
+        &[
+            ("pos", "0 0 0".into()),
+            ("mass", num(tip.mass_kg)),
+            ("diaginertia", nums(&[inertia; 3])),
+        ],
+    );
+    w.leaf(
+        "geom",
+        &[
+            ("name", format!("{prefix}fingertip")),
+            ("type", "sphere".into()),
+            ("size", num(tip.radius_m)),
+            ("rgba", "0.8 0.8 0.8 1".into()),
+        ],
+    );
+    w.close();
+}
+
+/// One fixed tendon per actuator and axis over its hinges (coefficient 1),
+/// and a motor on each, limited to that axis's full torque: `act<a>`, and
+/// `act<a>_side` for the side axis; every name starts with `prefix`.
+pub fn write_actuation(w: &mut XmlWriter, arm: &ArmSpec, disc: &Discretization, prefix: &str) {
+    let axes: Vec<(Axis, f64)> = std::iter::once((Axis::Bend, arm.max_torque_n_m()))
+        .chain(arm.side_max_torque_n_m().map(|t| (Axis::Side, t)))
+        .collect();
+    let name = |a: usize, axis: Axis| match axis {
+        Axis::Bend => format!("{prefix}act{a}"),
+        Axis::Side => format!("{prefix}act{a}_side"),
+    };
     w.open("tendon", &[]);
     for a in 0..arm.actuators {
-        w.open("fixed", &[("name", format!("act{a}"))]);
-        for s in 0..disc.segments {
-            w.leaf(
-                "joint",
-                &[("joint", format!("a{a}s{s}")), ("coef", "1".into())],
-            );
+        for &(axis, _) in &axes {
+            w.open("fixed", &[("name", name(a, axis))]);
+            for j in a * disc.segments..(a + 1) * disc.segments {
+                if disc.axes_at(j).contains(&axis) {
+                    w.leaf(
+                        "joint",
+                        &[
+                            ("joint", format!("{prefix}{}", disc.hinge_name(j, axis))),
+                            ("coef", "1".into()),
+                        ],
+                    );
+                }
+            }
+            w.close();
         }
-        w.close();
     }
     w.close();
     w.open("actuator", &[]);
     for a in 0..arm.actuators {
-        w.leaf(
-            "motor",
-            &[
-                ("name", format!("act{a}")),
-                ("tendon", format!("act{a}")),
-                ("gear", "1".into()),
-                ("ctrllimited", "true".into()),
-                ("ctrlrange", nums(&[-max, max])),
-            ],
-        );
+        for &(axis, max) in &axes {
+            w.leaf(
+                "motor",
+                &[
+                    ("name", name(a, axis)),
+                    ("tendon", name(a, axis)),
+                    ("gear", "1".into()),
+                    ("ctrllimited", "true".into()),
+                    ("ctrlrange", nums(&[-max, max])),
+                ],
+            );
+        }
     }
     w.close();
 }

@@ -11,4 +11,6 @@ mod spec;
 pub use backbone::{uniform_fractions, Backbone};
 pub use plane::PlaneFrame;
 pub use skin::{body_at_arc, pair_friction, ContactSkin};
-pub use spec::{ArmError, ArmSpec, Discretization, MAX_SEGMENTS};
+pub use spec::{
+    ArmError, ArmSpec, Axis, Discretization, HingeLayout, SideAxis, TipSpec, MAX_SEGMENTS,
+};

@@ -82,30 +82,37 @@ pub fn pair_friction(sliding: f64) -> String {
 
 /// Writes the spheres of `arc_m` that body `body` carries (see
 /// [`body_at_arc`]); the body starts at arc length `start_m` and points
-/// along `along` (a unit world axis). Geometry only: what they touch, and
-/// how, are the scene's contact pairs.
+/// along `along` (a unit world axis). One sphere per arc position and row:
+/// `rows` are offsets along `across` (one row `[0]` on a round arm; a
+/// stadium's two ends on a finger), named `<prefix>skin<k>` in arc-major
+/// order. Geometry only: what they touch, and how, are the scene's contact
+/// pairs.
 pub(super) fn write_skin_of_body(
     w: &mut XmlWriter,
     (arc_m, radius_m): (&[f64], f64),
     disc: &Discretization,
     (body, start_m, along): (usize, f64, [f64; 3]),
+    (rows, across): (&[f64], [f64; 3]),
+    prefix: &str,
 ) {
     for (k, &s) in arc_m.iter().enumerate() {
         if body_at_arc(s, disc) != body {
             continue;
         }
-        let offset = along.map(|a| a * (s - start_m));
-        w.leaf(
-            "geom",
-            &[
-                ("name", format!("skin{k}")),
-                ("type", "sphere".into()),
-                ("size", num(radius_m)),
-                ("pos", nums(&offset)),
-                ("group", "3".into()),
-                ("rgba", "0.85 0.55 0.2 0.3".into()),
-            ],
-        );
+        for (row, &off) in rows.iter().enumerate() {
+            let offset: [f64; 3] = std::array::from_fn(|i| along[i] * (s - start_m) + across[i] * off);
+            w.leaf(
+                "geom",
+                &[
+                    ("name", format!("{prefix}skin{}", k * rows.len() + row)),
+                    ("type", "sphere".into()),
+                    ("size", num(radius_m)),
+                    ("pos", nums(&offset)),
+                    ("group", "3".into()),
+                    ("rgba", "0.85 0.55 0.2 0.3".into()),
+                ],
+            );
+        }
     }
 }
 

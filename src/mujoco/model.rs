@@ -144,7 +144,34 @@ pub(super) fn raw_slice<'a, T>(ptr: *const T, len: usize) -> &'a [T] {
     }
 }
 
+/// Sets the collision mode to predefined pairs only when no geom can collide
+/// dynamically (every contype and conaffinity 0): the same contacts, without
+/// MuJoCo 2.2's broadphase, which pairs every body with the world and tried
+/// ~1000 geom pairs a step in pushing before filtering them. The scenes
+/// cannot ask for it in MJCF: `collision="predefined"` is gone from MuJoCo
+/// 3.0 on, which refuses the attribute.
+fn skip_broadphase_without_dynamic_geoms(ptr: NonNull<ffi::mjModel>) {
+    // SAFETY: a valid model that nothing else references yet; the geom
+    // arrays hold ngeom entries.
+    unsafe {
+        let m = &mut *ptr.as_ptr();
+        let n = usize::try_from(m.ngeom).unwrap_or(0);
+        let contype = raw_slice(m.geom_contype, n);
+        let conaffinity = raw_slice(m.geom_conaffinity, n);
+        let none_dynamic = contype.iter().chain(conaffinity).all(|&bits| bits == 0);
+        if none_dynamic && m.opt.collision == ffi::mjtCollision::mjCOL_ALL as i32 {
+            m.opt.collision = ffi::mjtCollision::mjCOL_PAIR as i32;
+        }
+    }
+}
+
 impl Model {
+    /// Collision mode as MuJoCo's `mjtCollision` (0 all, 1 predefined pairs
+    /// only, 2 dynamic only).
+    pub fn collision_mode(&self) -> i32 {
+        self.raw().opt.collision
+    }
+
     /// Compiles MJCF text. Errors carry MuJoCo's parser/compiler message.
     pub fn from_xml(xml: &str) -> Result<Model, MjError> {
         super::init();
@@ -163,6 +190,7 @@ impl Model {
         };
         match NonNull::new(ptr) {
             Some(ptr) => {
+                skip_broadphase_without_dynamic_geoms(ptr);
                 // SAFETY: a valid, fully compiled model.
                 let folded = unsafe { ffi::ccmj_folded_euler_eligible(ptr.as_ptr()) } == 1;
                 let step = if folded {

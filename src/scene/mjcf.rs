@@ -19,6 +19,34 @@ const BLOCK_CONAFFINITY: u32 = 3;
 const FLOOR_CONTYPE: u32 = 1;
 const OBSTACLE_CONAFFINITY: u32 = ARM_CONTYPE;
 
+/// The bit masks the scene's objects are written with.
+#[derive(Debug, Clone, Copy)]
+struct CollisionMasks {
+    /// (contype, conaffinity) of the floor, the block and the obstacle.
+    floor: (u32, u32),
+    block: (u32, u32),
+    obstacle: (u32, u32),
+}
+
+impl CollisionMasks {
+    /// Zero everywhere when the scene collides through explicit pairs only.
+    fn of(pairs: bool) -> CollisionMasks {
+        if pairs {
+            CollisionMasks {
+                floor: (0, 0),
+                block: (0, 0),
+                obstacle: (0, 0),
+            }
+        } else {
+            CollisionMasks {
+                floor: (FLOOR_CONTYPE, 0),
+                block: (BLOCK_CONTYPE, BLOCK_CONAFFINITY),
+                obstacle: (0, OBSTACLE_CONAFFINITY),
+            }
+        }
+    }
+}
+
 /// Writes the scene as MJCF text.
 pub fn write_scene(scene: &SceneSpec) -> Result<String, ArmError> {
     let disc = scene.arm.discretize(scene.segments)?;
@@ -32,7 +60,7 @@ pub fn write_scene(scene: &SceneSpec) -> Result<String, ArmError> {
             ("inertiafromgeom", "false".into()),
         ],
     );
-    let mut option = vec![
+    let option = vec![
         ("timestep", num(scene.physics.timestep_s)),
         ("integrator", scene.physics.integrator.mjcf_name().into()),
         ("gravity", nums(&scene.gravity_m_s2)),
@@ -41,11 +69,13 @@ pub fn write_scene(scene: &SceneSpec) -> Result<String, ArmError> {
         ("tolerance", num(scene.physics.solver_tolerance)),
         ("jacobian", scene.physics.jacobian.mjcf_name().into()),
     ];
-    // With a skin only the listed pairs collide (`write_contact_pairs`).
+    // With a skin only the listed pairs collide (`write_contact_pairs`):
+    // every geom's bit masks are zero, so MuJoCo's dynamic collision finds
+    // nothing in any version. Not `collision="predefined"`: MuJoCo 3.0
+    // removed that attribute and refuses the file; `mujoco::Model` skips
+    // 2.2's broadphase itself when no geom can collide dynamically.
     let pairs = scene.skin.is_some() && !scene.physics.disable_contacts;
-    if pairs {
-        option.push(("collision", "predefined".into()));
-    }
+    let masks = CollisionMasks::of(pairs);
     w.open("option", &option);
     if scene.physics.disable_contacts {
         w.leaf("flag", &[("contact", "disable".into())]);
@@ -61,7 +91,10 @@ pub fn write_scene(scene: &SceneSpec) -> Result<String, ArmError> {
         &scene.frame,
         &scene.arm,
         &disc,
-        scene.physics.hinge_damping(&disc),
+        [
+            scene.physics.hinge_damping(&disc),
+            scene.physics.hinge_damping_about(&disc, crate::arm::Axis::Side),
+        ],
         capsule_contact.map(|friction| (ARM_CONTYPE, friction)),
         |w| {
             if let Some(skin) = scene.skin.as_ref().filter(|_| pairs) {
@@ -73,13 +106,13 @@ pub fn write_scene(scene: &SceneSpec) -> Result<String, ArmError> {
     w.open("worldbody", &[]);
     for object in &scene.objects {
         match object {
-            SceneObject::Floor { friction } => write_floor(&mut w, *friction),
+            SceneObject::Floor { friction } => write_floor(&mut w, *friction, masks),
             SceneObject::Target { plane_m } => write_target(&mut w, scene, *plane_m),
-            SceneObject::Block(block) => write_block(&mut w, scene, block),
-            SceneObject::Obstacle(obstacle) => write_obstacle(&mut w, scene, obstacle),
+            SceneObject::Block(block) => write_block(&mut w, scene, block, masks),
+            SceneObject::Obstacle(obstacle) => write_obstacle(&mut w, scene, obstacle, masks),
         }
     }
-    write_chain(&mut w, &scene.frame, &scene.arm, &disc, scene.skin.as_ref());
+    write_chain(&mut w, &scene.frame, &scene.arm, &disc, scene.skin.as_ref(), "");
     w.close();
     if pairs {
         if let Some(skin) = &scene.skin {
@@ -87,7 +120,7 @@ pub fn write_scene(scene: &SceneSpec) -> Result<String, ArmError> {
         }
     }
 
-    write_actuation(&mut w, &scene.arm, &disc);
+    write_actuation(&mut w, &scene.arm, &disc, "");
     Ok(w.finish())
 }
 
@@ -98,8 +131,8 @@ fn write_pair_default(w: &mut XmlWriter, skin: &ContactSkin) {
     w.close();
 }
 
-/// The scene's contacts as explicit pairs (the option `collision` is
-/// `predefined`, so nothing else collides): the block on the floor, then
+/// The scene's contacts as explicit pairs (every geom's bit masks are zero,
+/// so nothing else collides): the block on the floor, then
 /// every skin sphere with what the arm touches. In the order MuJoCo's
 /// dynamic collision would find them, so the contact list is the same.
 ///
@@ -154,15 +187,15 @@ fn write_contact_pairs(w: &mut XmlWriter, scene: &SceneSpec, skin: &ContactSkin)
     w.close();
 }
 
-fn write_floor(w: &mut XmlWriter, friction: f64) {
+fn write_floor(w: &mut XmlWriter, friction: f64, masks: CollisionMasks) {
     w.leaf(
         "geom",
         &[
             ("name", "floor".into()),
             ("type", "plane".into()),
             ("size", "0.3 0.3 0.01".into()),
-            ("contype", FLOOR_CONTYPE.to_string()),
-            ("conaffinity", "0".into()),
+            ("contype", masks.floor.0.to_string()),
+            ("conaffinity", masks.floor.1.to_string()),
             ("friction", format!("{} 0.005 0.0001", num(friction))),
             ("rgba", "0.8 0.8 0.8 1".into()),
         ],
@@ -260,7 +293,7 @@ fn contact_line(scene: &SceneSpec) -> Option<String> {
     Some(match &scene.skin {
         None => format!("Contact: the segment capsules collide, MuJoCo's default solref/solimp, friction {} (their contact points, and so a contact's stiffness, grow with N: the capsules overlap)", num(touched_friction(scene).unwrap_or(1.0))),
         Some(c) => format!(
-            "Contact: a skin of {} spheres of the arm's radius at fixed arc positions (every {} m; geoms skin0..), which alone collide (the capsules only show the arm), so the arm's contact points and their softness are the same at every N; solref {} s, solimp {} {} (impedance at 0 and 1 mm), friction {}; the contacts are the explicit pairs under <contact> (each sphere with the {touched}), nothing else collides",
+            "Contact: a skin of {} spheres of the arm's radius at fixed arc positions (every {} m; geoms skin0..), which alone collide (the capsules only show the arm), so the arm's contact points and their softness are the same at every N; solref {} s, solimp {} {} (impedance at 0 and 1 mm), friction {}; the contacts are the explicit pairs under <contact> (each sphere with the {touched}), nothing else collides (every geom's contype and conaffinity are 0)",
             c.spheres,
             num(scene.arm.length_m / c.spheres as f64),
             num(c.timeconst_s),
@@ -271,7 +304,7 @@ fn contact_line(scene: &SceneSpec) -> Option<String> {
     })
 }
 
-fn write_block(w: &mut XmlWriter, scene: &SceneSpec, block: &BlockSpec) {
+fn write_block(w: &mut XmlWriter, scene: &SceneSpec, block: &BlockSpec, masks: CollisionMasks) {
     let half = 0.5 * block.edge_m;
     let mut pos = scene.frame.to_world(block.start_plane_m);
     pos[2] = half;
@@ -292,8 +325,8 @@ fn write_block(w: &mut XmlWriter, scene: &SceneSpec, block: &BlockSpec) {
             ("name", "block".into()),
             ("type", "box".into()),
             ("size", nums(&[half, half, half])),
-            ("contype", BLOCK_CONTYPE.to_string()),
-            ("conaffinity", BLOCK_CONAFFINITY.to_string()),
+            ("contype", masks.block.0.to_string()),
+            ("conaffinity", masks.block.1.to_string()),
             ("friction", format!("{} 0.005 0.0001", num(block.friction))),
             ("rgba", "0.2 0.4 0.9 1".into()),
         ],
@@ -308,7 +341,12 @@ fn write_block(w: &mut XmlWriter, scene: &SceneSpec, block: &BlockSpec) {
 /// with a capsule analytically, with a cylinder through its general convex
 /// test. The cylinder beside it is what a viewer shows (it collides with
 /// nothing).
-fn write_obstacle(w: &mut XmlWriter, scene: &SceneSpec, obstacle: &ObstacleSpec) {
+fn write_obstacle(
+    w: &mut XmlWriter,
+    scene: &SceneSpec,
+    obstacle: &ObstacleSpec,
+    masks: CollisionMasks,
+) {
     let centre = scene.frame.to_world(obstacle.centre_plane_m);
     let normal = scene.frame.hinge_axis();
     let end = |sign: f64| {
@@ -322,8 +360,8 @@ fn write_obstacle(w: &mut XmlWriter, scene: &SceneSpec, obstacle: &ObstacleSpec)
             ("type", "capsule".into()),
             ("size", num(obstacle.radius_m)),
             ("fromto", fromto.clone()),
-            ("contype", "0".into()),
-            ("conaffinity", OBSTACLE_CONAFFINITY.to_string()),
+            ("contype", masks.obstacle.0.to_string()),
+            ("conaffinity", masks.obstacle.1.to_string()),
             (
                 "friction",
                 format!("{} 0.005 0.0001", num(obstacle.friction)),

@@ -1,7 +1,7 @@
 //! The physics options a scene is written with: MuJoCo's `<option>` and the
 //! one step-size correction written into the hinges' damping.
 
-use crate::arm::Discretization;
+use crate::arm::{Axis, Discretization};
 use crate::config::Config;
 use crate::mujoco::{Integrator, Jacobian, Solver};
 
@@ -73,7 +73,12 @@ impl PhysicsOptions {
     /// The hinge damping the scene writes: the physical damping plus the
     /// spring-midpoint correction.
     pub fn hinge_damping(&self, disc: &Discretization) -> f64 {
-        disc.joint_damping_n_m_s_per_rad
-            + self.spring_midpoint * self.timestep_s * disc.joint_stiffness_n_m_per_rad
+        self.hinge_damping_about(disc, Axis::Bend)
+    }
+
+    /// The hinge damping the scene writes for the hinges about `axis`.
+    pub fn hinge_damping_about(&self, disc: &Discretization, axis: Axis) -> f64 {
+        let (stiffness, damping) = disc.hinge_constants(axis);
+        damping + self.spring_midpoint * self.timestep_s * stiffness
     }
 }
