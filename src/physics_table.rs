@@ -29,6 +29,7 @@ pub fn default_physics(task: TaskKind, segments: usize) -> ResolvedPhysics {
         TaskKind::PlanarReach => &REACH_TABLE,
         TaskKind::BlockPush => &PUSH_TABLE,
         TaskKind::PlanarReachObstacle => &OBSTACLE_TABLE,
+        TaskKind::InHandManipulation => &IN_HAND_TABLE,
     };
     let dt = table
         .iter()
@@ -66,7 +67,9 @@ pub fn contact_scheme_measured(
                 within([0.9, 0.95])
             }
         }
-        TaskKind::PlanarReachObstacle => fold_damping == folded_default,
+        TaskKind::PlanarReachObstacle | TaskKind::InHandManipulation => {
+            fold_damping == folded_default
+        }
     }
 }
 
@@ -122,3 +125,15 @@ const OBSTACLE_TABLE: [(usize, f64); 6] = [
     (15, PUSH_DT_S),
     (20, PUSH_DT_S),
 ];
+/// In-hand manipulation: (N, step in s), Euler everywhere, the damping
+/// folded into the contact solve (SoMoGym steps PyBullet at 0.4 ms).
+/// PROVISIONAL until `fidelity --task in_hand_manipulation` certifies it.
+const IN_HAND_TABLE: [(usize, f64); 6] = [
+    (1, 0.001),
+    (2, 0.001),
+    (5, 0.001),
+    (10, 0.001),
+    (15, 0.001),
+    (20, 0.001),
+];
+

@@ -38,7 +38,7 @@ fn observation_layouts_have_somogym_lengths_and_named_ranges() {
     assert_eq!(push.range("block_yaw_cos_sin"), Some(2..4));
     assert_eq!(push.range("applied_torque_frac"), Some(92..96));
     for n in [1, 2, 5, 10] {
-        for task in TaskKind::ALL {
+        for task in TaskKind::PLANAR {
             assert_eq!(model(task, n).obs_dim(), task.layout().dim());
         }
     }
@@ -53,7 +53,7 @@ fn run_steps(env: &mut Env, action: &[f32], steps: usize, obs: &mut [f32]) {
 
 #[test]
 fn every_field_means_what_its_name_says() {
-    for task in TaskKind::ALL {
+    for task in TaskKind::PLANAR {
         let m = model(task, 5);
         let mut env = Env::new(m.clone(), 3, 0).unwrap();
         let mut obs = vec![0.0f32; m.obs_dim()];
@@ -74,7 +74,7 @@ fn every_field_means_what_its_name_says() {
         assert!((target[0] as f64 - goal[0]).abs() < 1e-7);
         let torque = &obs[range(task, "applied_torque_frac")];
         for (t, a) in torque.iter().zip(env.applied_torque_n_m()) {
-            assert!((*t as f64 - a / m.max_torque_n_m).abs() < 1e-6);
+            assert!((*t as f64 - a / m.max_torque_n_m[0]).abs() < 1e-6);
         }
         match task {
             TaskKind::PlanarReach | TaskKind::PlanarReachObstacle => {
@@ -98,6 +98,7 @@ fn every_field_means_what_its_name_says() {
                 let cs = &obs[range(task, "block_yaw_cos_sin")];
                 assert!(((cs[0] * cs[0] + cs[1] * cs[1]) - 1.0).abs() < 1e-5);
             }
+            TaskKind::InHandManipulation => unreachable!("a planar task"),
         }
         // Backbone velocities agree with finite differences of positions.
         let before = obs[range(task, "backbone_pos_m")].to_vec();
@@ -118,7 +119,7 @@ fn every_field_means_what_its_name_says() {
 
 #[test]
 fn backbone_is_the_same_at_every_fidelity() {
-    for task in TaskKind::ALL {
+    for task in TaskKind::PLANAR {
         let pos_at = |n: usize, action: [f32; 4], steps: usize| {
             let m = model(task, n);
             let mut env = Env::new(m.clone(), 1, 0).unwrap();
@@ -178,7 +179,7 @@ fn torques_ramp_at_the_configured_rate_and_scale_with_max_torque() {
     // 0.4 of max torque per second, 0.01 s per action: 0.004 per step.
     run_steps(&mut env, &[1.0, -1.0, 0.001, 5.0], 10, &mut obs);
     let t = env.applied_torque_n_m();
-    let max = m.max_torque_n_m;
+    let max = m.max_torque_n_m[0];
     assert!((t[0] / max - 0.04).abs() < 1e-9, "{}", t[0] / max);
     assert!((t[1] / max + 0.04).abs() < 1e-9);
     assert!(
@@ -192,7 +193,7 @@ fn torques_ramp_at_the_configured_rate_and_scale_with_max_torque() {
     assert!((max - 2.86 * 5e-4 / 0.025).abs() < 1e-12);
     // The model's controls are what the env applies: each physics step the
     // ramp's mean over that step (half a ramp step behind its end value).
-    let ramp_step = m.torque_step_n_m;
+    let ramp_step = m.torque_step_n_m[0];
     assert!((env.data().ctrl()[0] - (t[0] - 0.5 * ramp_step)).abs() < 1e-15);
     assert!(
         (env.data().ctrl()[2] - t[2]).abs() < 1e-15,
@@ -202,7 +203,7 @@ fn torques_ramp_at_the_configured_rate_and_scale_with_max_torque() {
 
 #[test]
 fn reset_restores_the_settled_state_bit_for_bit_and_seeds_reproduce_episodes() {
-    for task in TaskKind::ALL {
+    for task in TaskKind::PLANAR {
         let m = model(task, 4);
         let mut env = Env::new(m.clone(), 11, 0).unwrap();
         let mut obs = vec![0.0f32; m.obs_dim()];
@@ -288,7 +289,7 @@ fn pushing_start_noise_is_bounded_and_on_by_default() {
 
 #[test]
 fn vec_env_gives_identical_trajectories_on_one_and_two_threads() {
-    for task in TaskKind::ALL {
+    for task in TaskKind::PLANAR {
         let m = model(task, 3);
         let run = |threads: usize| {
             let mut v = VecEnv::new(m.clone(), 5, threads, 42).unwrap();
@@ -344,7 +345,7 @@ fn a_diverging_simulation_is_truncated_counted_and_reset() {
 fn the_readme_observation_tables_are_the_declared_layouts() {
     let readme =
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
-    for task in TaskKind::ALL {
+    for task in TaskKind::PLANAR {
         let table = task.layout().markdown_table();
         assert!(
             readme.contains(&table),

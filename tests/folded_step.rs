@@ -20,7 +20,7 @@ fn the_folded_step_is_mj_step_on_reaching() {
         model.settled.restore(&mut folded);
         model.settled.restore(&mut reference);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(n as u64);
-        let max = model.max_torque_n_m;
+        let max = model.max_torque_n_m[0];
         let (mut qpos_err, mut qvel_err, mut qvel_scale) = (0.0f64, 0.0f64, 0.0f64);
         for _ in 0..100 {
             for &c in &model.ctrl_index {
@@ -79,7 +79,7 @@ fn the_contact_tasks_fold_their_damping_into_the_contact_solve() {
         let m = EnvModel::build(c, 5).unwrap();
         let mut d = Data::new(m.model.clone()).unwrap();
         m.settled.restore(&mut d);
-        d.ctrl_mut()[m.ctrl_index[0]] = 0.3 * m.max_torque_n_m;
+        d.ctrl_mut()[m.ctrl_index[0]] = 0.3 * m.max_torque_n_m[0];
         d.step_n(3000).unwrap();
         d.forward().unwrap();
         d.site_xpos(m.tip_site)

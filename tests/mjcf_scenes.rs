@@ -18,7 +18,7 @@ fn committed(task: TaskKind, n: usize) -> String {
 
 #[test]
 fn committed_scenes_match_the_generator() {
-    for task in TaskKind::ALL {
+    for task in TaskKind::PLANAR {
         let config = Config::default_for(task);
         for n in COMMITTED_SEGMENTS {
             let fresh = scene_xml(&config, n).unwrap();
@@ -33,7 +33,7 @@ fn committed_scenes_match_the_generator() {
 
 #[test]
 fn every_committed_scene_loads_with_its_named_objects() {
-    for task in TaskKind::ALL {
+    for task in TaskKind::PLANAR {
         for n in COMMITTED_SEGMENTS {
             let model = Model::from_xml(&committed(task, n)).unwrap();
             assert_eq!(model.hinge_joints().len(), 4 * n, "{task} N={n}");
@@ -55,7 +55,7 @@ fn every_committed_scene_loads_with_its_named_objects() {
 #[test]
 fn three_seconds_of_random_actions_stay_finite_at_every_n() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-    for task in TaskKind::ALL {
+    for task in TaskKind::PLANAR {
         for n in COMMITTED_SEGMENTS {
             let model = Arc::new(Model::from_xml(&committed(task, n)).unwrap());
             let max = model

@@ -269,10 +269,13 @@ fn observation_and_reward_terms_match_hand_computed_values() {
             backbone_vel_m_s: &vel,
             applied_torque_frac: &torque,
             tip_angle_rad: sum,
+            points_m: &[],
+            points_vel_m_s: &[],
         };
         let goal = Goal {
             target_plane_m: target,
             target_tip_angle_rad: Some(angle),
+            turn: Default::default(),
         };
         let mut obs = vec![0.0f32; 89];
         m.task.observe(&arm, env.data(), &goal, &mut obs);

@@ -11,12 +11,20 @@ use super::skin::{write_skin_of_body, ContactSkin};
 use super::spec::{ArmSpec, Axis, Discretization};
 use crate::xml::{num, nums, XmlWriter};
 
-/// The default class of the side axis's hinges.
-pub const SIDE_CLASS: &str = "side";
+/// The default class of the side axis's hinges of the arm named `prefix`.
+pub fn side_class(prefix: &str) -> String {
+    format!("{prefix}side")
+}
+
+/// The default class of every part of the arm named `prefix` (a scene with
+/// several arms, whose hinge axes differ; the base body's `childclass`).
+pub fn arm_class(prefix: &str) -> String {
+    format!("{prefix}arm")
+}
 
 /// Writes `<default>`: every hinge about the plane's normal with the
 /// segment's stiffness and `hinge_damping_n_m_s_per_rad[0]` (through the
-/// neutral axis), the side axis's in class [`SIDE_CLASS`] with `[1]`, every
+/// neutral axis), the side axis's in class [`side_class`] with `[1]`, every
 /// geom a capsule of the arm's radius colliding as `(contype, sliding
 /// friction)` (None: with nothing; the scene passes None when a contact skin
 /// collides instead); then `classes` writes the scene's own default classes
@@ -31,6 +39,23 @@ pub fn write_defaults(
     classes: impl FnOnce(&mut XmlWriter),
 ) {
     w.open("default", &[]);
+    write_arm_defaults(w, frame, arm, disc, hinge_damping_n_m_s_per_rad, contact, "");
+    classes(w);
+    w.close();
+}
+
+/// The leaves of an arm's defaults (see [`write_defaults`]), for the arm
+/// named `prefix`; inside a `<default>` the caller opens (a scene with
+/// several arms opens class [`arm_class`] for each).
+pub fn write_arm_defaults(
+    w: &mut XmlWriter,
+    frame: &PlaneFrame,
+    arm: &ArmSpec,
+    disc: &Discretization,
+    hinge_damping_n_m_s_per_rad: [f64; 2],
+    contact: Option<(u32, f64)>,
+    prefix: &str,
+) {
     let mut joint = vec![
         ("type", "hinge".to_string()),
         ("axis", nums(&frame.hinge_axis())),
@@ -59,7 +84,7 @@ pub fn write_defaults(
     geom.push(("rgba", "0.85 0.55 0.2 1".into()));
     w.leaf("geom", &geom);
     if let Some((stiffness, _, _)) = disc.side {
-        w.open("default", &[("class", SIDE_CLASS.into())]);
+        w.open("default", &[("class", side_class(prefix))]);
         w.leaf(
             "joint",
             &[
@@ -71,8 +96,6 @@ pub fn write_defaults(
         );
         w.close();
     }
-    classes(w);
-    w.close();
 }
 
 /// Principal inertia of a solid cylinder (length `len`, radius `r`) about
@@ -162,10 +185,14 @@ pub fn write_chain(
         Some(width) => box_inertia(mass, (len, width, 2.0 * r), frame.along, frame.hinge_axis()),
         None => cylinder_inertia(mass, len, r, frame.along),
     };
-    w.open(
-        "body",
-        &[("name", format!("{prefix}base")), ("pos", nums(&frame.origin_m))],
-    );
+    let mut base = vec![
+        ("name", format!("{prefix}base")),
+        ("pos", nums(&frame.origin_m)),
+    ];
+    if !prefix.is_empty() {
+        base.push(("childclass", arm_class(prefix)));
+    }
+    w.open("body", &base);
     let mut base_geom = vec![("name", format!("{prefix}base"))];
     base_geom.extend(segment_geom(0.5 * l));
     w.leaf("geom", &base_geom);
@@ -191,7 +218,7 @@ pub fn write_chain(
             let hinge = format!("{prefix}{}", disc.hinge_name(j, axis));
             match axis {
                 Axis::Bend => w.leaf("joint", &[("name", hinge)]),
-                Axis::Side => w.leaf("joint", &[("name", hinge), ("class", SIDE_CLASS.into())]),
+                Axis::Side => w.leaf("joint", &[("name", hinge), ("class", side_class(prefix))]),
             }
         }
         w.leaf(
@@ -266,19 +293,14 @@ fn write_fingertip(
 
 /// One fixed tendon per actuator and axis over its hinges (coefficient 1),
 /// and a motor on each, limited to that axis's full torque: `act<a>`, and
-/// `act<a>_side` for the side axis; every name starts with `prefix`.
-pub fn write_actuation(w: &mut XmlWriter, arm: &ArmSpec, disc: &Discretization, prefix: &str) {
-    let axes: Vec<(Axis, f64)> = std::iter::once((Axis::Bend, arm.max_torque_n_m()))
-        .chain(arm.side_max_torque_n_m().map(|t| (Axis::Side, t)))
-        .collect();
-    let name = |a: usize, axis: Axis| match axis {
-        Axis::Bend => format!("{prefix}act{a}"),
-        Axis::Side => format!("{prefix}act{a}_side"),
-    };
+/// `act<a>_side` for the side axis, every name starting with the arm's
+/// prefix; for each of `arms` (arm, discretization, prefix) in turn, the
+/// motors of an arm's actuator side by side (bend, then side).
+pub fn write_actuation(w: &mut XmlWriter, arms: &[(&ArmSpec, &Discretization, &str)]) {
     w.open("tendon", &[]);
-    for a in 0..arm.actuators {
-        for &(axis, _) in &axes {
-            w.open("fixed", &[("name", name(a, axis))]);
+    for &(arm, disc, prefix) in arms {
+        for (a, axis, _) in motors(arm) {
+            w.open("fixed", &[("name", motor_name(prefix, a, axis))]);
             for j in a * disc.segments..(a + 1) * disc.segments {
                 if disc.axes_at(j).contains(&axis) {
                     w.leaf(
@@ -295,13 +317,14 @@ pub fn write_actuation(w: &mut XmlWriter, arm: &ArmSpec, disc: &Discretization, 
     }
     w.close();
     w.open("actuator", &[]);
-    for a in 0..arm.actuators {
-        for &(axis, max) in &axes {
+    for &(arm, _, prefix) in arms {
+        for (a, axis, max) in motors(arm) {
+            let name = motor_name(prefix, a, axis);
             w.leaf(
                 "motor",
                 &[
-                    ("name", name(a, axis)),
-                    ("tendon", name(a, axis)),
+                    ("name", name.clone()),
+                    ("tendon", name),
                     ("gear", "1".into()),
                     ("ctrllimited", "true".into()),
                     ("ctrlrange", nums(&[-max, max])),
@@ -310,4 +333,22 @@ pub fn write_actuation(w: &mut XmlWriter, arm: &ArmSpec, disc: &Discretization, 
         }
     }
     w.close();
+}
+
+/// The arm's motors in control order: (actuator, axis, full torque N m).
+pub fn motors(arm: &ArmSpec) -> Vec<(usize, Axis, f64)> {
+    (0..arm.actuators)
+        .flat_map(|a| {
+            std::iter::once((a, Axis::Bend, arm.max_torque_n_m()))
+                .chain(arm.side_max_torque_n_m().map(|t| (a, Axis::Side, t)))
+        })
+        .collect()
+}
+
+/// The name of a motor and its tendon.
+pub fn motor_name(prefix: &str, actuator: usize, axis: Axis) -> String {
+    match axis {
+        Axis::Bend => format!("{prefix}act{actuator}"),
+        Axis::Side => format!("{prefix}act{actuator}_side"),
+    }
 }

@@ -30,6 +30,9 @@ pub const BLOCK_PUSH_YAML: &str = include_str!("../../configs/block_push.yaml");
 /// Embedded default configuration of reaching around the obstacle.
 pub const PLANAR_REACH_OBSTACLE_YAML: &str =
     include_str!("../../configs/planar_reach_obstacle.yaml");
+/// Embedded default configuration of in-hand manipulation.
+pub const IN_HAND_MANIPULATION_YAML: &str =
+    include_str!("../../configs/in_hand_manipulation.yaml");
 
 /// A whole run configuration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -58,6 +61,7 @@ fn embedded_yaml(task: TaskKind) -> &'static str {
         TaskKind::PlanarReach => PLANAR_REACH_YAML,
         TaskKind::BlockPush => BLOCK_PUSH_YAML,
         TaskKind::PlanarReachObstacle => PLANAR_REACH_OBSTACLE_YAML,
+        TaskKind::InHandManipulation => IN_HAND_MANIPULATION_YAML,
     }
 }
 
@@ -151,10 +155,12 @@ fn embedded_unvalidated(task: TaskKind) -> &'static Config {
     static REACH: std::sync::OnceLock<Config> = std::sync::OnceLock::new();
     static PUSH: std::sync::OnceLock<Config> = std::sync::OnceLock::new();
     static OBSTACLE: std::sync::OnceLock<Config> = std::sync::OnceLock::new();
+    static IN_HAND: std::sync::OnceLock<Config> = std::sync::OnceLock::new();
     let cell = match task {
         TaskKind::PlanarReach => &REACH,
         TaskKind::BlockPush => &PUSH,
         TaskKind::PlanarReachObstacle => &OBSTACLE,
+        TaskKind::InHandManipulation => &IN_HAND,
     };
     cell.get_or_init(|| {
         serde_yaml::from_str(embedded_yaml(task))

@@ -215,6 +215,8 @@ pub fn start_point(task: TaskKind, start_obs: &[f32]) -> Option<[f64; 2]> {
     let field = match task {
         TaskKind::BlockPush => "block_pos_m",
         TaskKind::PlanarReach | TaskKind::PlanarReachObstacle => "target_pos_m",
+        // The hand's episodes all start alike: the cube's position.
+        TaskKind::InHandManipulation => "cube_pos_m",
     };
     let r = task.layout().range(field)?;
     let p = start_obs.get(r)?;

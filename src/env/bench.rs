@@ -181,12 +181,17 @@ impl RawPhysics {
     /// One action's physics steps (`action` in [-1, 1] per actuator).
     pub fn step_action(&mut self, action: &[f32]) -> Result<()> {
         let m = &self.model;
-        let max_step = m.torque_step_n_m;
         for _ in 0..m.substeps {
-            for ((&ctrl, applied), &a) in m.ctrl_index.iter().zip(&mut self.applied_n_m).zip(action)
+            for ((((&ctrl, applied), &a), &max), &max_step) in m
+                .ctrl_index
+                .iter()
+                .zip(&mut self.applied_n_m)
+                .zip(action)
+                .zip(&m.max_torque_n_m)
+                .zip(&m.torque_step_n_m)
             {
                 let before = *applied;
-                let target = f64::from(a.clamp(-1.0, 1.0)) * m.max_torque_n_m;
+                let target = f64::from(a.clamp(-1.0, 1.0)) * max;
                 *applied += (target - before).clamp(-max_step, max_step);
                 self.data.ctrl_mut()[ctrl] = 0.5 * (before + *applied);
             }

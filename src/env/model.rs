@@ -1,11 +1,13 @@
 //! What all environments on one scene share: the compiled model, the task
 //! bound to it, named indices and the settled rest state.
 
-use crate::arm::{uniform_fractions, Backbone, Discretization};
+use crate::arm::chain::{motor_name, motors};
+use crate::arm::{uniform_fractions, Axis, Backbone, Backbone3, Discretization};
 use crate::config::Config;
 use crate::error::{Error, Result};
 use crate::mujoco::{Data, Integrator, MjError, Model, SiteId, StepOptions};
 use crate::scene::scene_xml;
+use crate::task::in_hand::FINGER_POINTS;
 use crate::task::{Task, TaskKind, BACKBONE_POINTS};
 use std::sync::Arc;
 
@@ -63,26 +65,35 @@ pub struct EnvModel {
     pub task: Box<dyn Task>,
     /// Discretization constants.
     pub disc: Discretization,
-    /// Backbone sampler template (cloned per env for its scratch space).
+    /// Backbone sampler template of a planar arm (cloned per env for its
+    /// scratch space).
     pub backbone: Backbone,
-    /// First qpos index of the arm's hinges (they are contiguous, base to tip).
+    /// The 3D samplers of arms that bend about two axes, one per arm (the
+    /// hand's fingers, 10 points each); empty on the planar tasks.
+    pub fingers: Vec<Backbone3>,
+    /// First qpos index of the arms' hinges (they are contiguous: arm after
+    /// arm, base to tip).
     pub arm_qpos: usize,
-    /// First dof index of the arm's hinges.
+    /// First dof index of the arms' hinges.
     pub arm_dof: usize,
-    /// Control index of each actuator `act0`...
+    /// Number of hinges of all arms.
+    pub hinge_count: usize,
+    /// Control index of each motor, in action order (`act0`..; the hand's
+    /// `f<i>_act0`, `f<i>_act0_side`).
     pub ctrl_index: Vec<usize>,
-    /// The `tip` site.
+    /// The (first) arm's `tip` site.
     pub tip_site: SiteId,
-    /// Body ids of the arm's hinge bodies, base to tip (for drawing).
+    /// Body ids of the arms' segment bodies, base to tip, arm after arm
+    /// (for drawing).
     pub arm_bodies: Vec<crate::mujoco::BodyId>,
-    /// The `base` body.
+    /// The (first) arm's `base` body.
     pub base_body: crate::mujoco::BodyId,
-    /// Full actuator torque, N m.
-    pub max_torque_n_m: f64,
+    /// Full torque of each motor, N m (action order).
+    pub max_torque_n_m: Vec<f64>,
     /// Physics steps per action.
     pub substeps: usize,
-    /// Largest torque change per physics step, N m (the ramp).
-    pub torque_step_n_m: f64,
+    /// Largest torque change per physics step of each motor, N m (the ramp).
+    pub torque_step_n_m: Vec<f64>,
     /// The rest state after `settle_time_s` of zero action.
     pub settled: SavedState,
 }
@@ -127,15 +138,19 @@ impl EnvModel {
         let disc = config.arm.discretize(segments)?;
         let task = config.task.bind(&model, config.env.block_start_noise_m)?;
 
-        let mut hinge_qpos = Vec::with_capacity(disc.joints);
-        let mut hinge_dof = Vec::with_capacity(disc.joints);
-        let mut arm_bodies = Vec::with_capacity(disc.joints);
-        for j in 0..disc.joints {
-            let name = format!("a{}s{}", disc.actuator_of_joint(j), j % segments);
-            let joint = model.joint(&name)?;
-            hinge_qpos.push(model.jnt_qposadr(joint));
-            hinge_dof.push(model.jnt_dofadr(joint));
-            arm_bodies.push(model.body(&name)?);
+        let arms = config.task.arms();
+        let mut hinge_qpos = Vec::with_capacity(disc.hinge_dofs() * arms.len());
+        let mut hinge_dof = Vec::with_capacity(hinge_qpos.capacity());
+        let mut arm_bodies = Vec::with_capacity(disc.joints * arms.len());
+        for (_, prefix) in &arms {
+            for j in 0..disc.joints {
+                for &axis in disc.axes_at(j) {
+                    let joint = model.joint(&format!("{prefix}{}", disc.hinge_name(j, axis)))?;
+                    hinge_qpos.push(model.jnt_qposadr(joint));
+                    hinge_dof.push(model.jnt_dofadr(joint));
+                }
+                arm_bodies.push(model.body(&format!("{prefix}{}", disc.hinge_name(j, Axis::Bend)))?);
+            }
         }
         let contiguous = |v: &[usize]| v.windows(2).all(|w| w[1] == w[0] + 1);
         if !contiguous(&hinge_qpos) || !contiguous(&hinge_dof) {
@@ -143,11 +158,24 @@ impl EnvModel {
                 "the arm's hinges are not contiguous in qpos".into(),
             )));
         }
-        let ctrl_index = (0..config.arm.actuators)
-            .map(|a| model.actuator(&format!("act{a}")).map(|id| id.index()))
-            .collect::<std::result::Result<Vec<_>, _>>()?;
-        let max_torque_n_m = config.arm.max_torque_n_m();
+        let mut ctrl_index = Vec::new();
+        let mut max_torque_n_m = Vec::new();
+        for (_, prefix) in &arms {
+            for (a, axis, max) in motors(&config.arm) {
+                ctrl_index.push(model.actuator(&motor_name(prefix, a, axis))?.index());
+                max_torque_n_m.push(max);
+            }
+        }
         let dt = config.physics_for(segments).physics_dt_s;
+        let fingers = if config.task.is_3d() {
+            let fractions = uniform_fractions(FINGER_POINTS);
+            arms.iter()
+                .map(|(frame, _)| Backbone3::new(&config.arm, &disc, *frame, &fractions))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let first_frame_prefix = &arms[0].1;
 
         let mut data = Data::new(model.clone())?;
         data.forward()?;
@@ -163,15 +191,20 @@ impl EnvModel {
 
         Ok(Arc::new(EnvModel {
             backbone: Backbone::new(&disc, &uniform_fractions(BACKBONE_POINTS)),
+            fingers,
             arm_qpos: hinge_qpos[0],
             arm_dof: hinge_dof[0],
+            hinge_count: hinge_qpos.len(),
             ctrl_index,
-            tip_site: model.site("tip")?,
-            base_body: model.body("base")?,
+            tip_site: model.site(&format!("{first_frame_prefix}tip"))?,
+            base_body: model.body(&format!("{first_frame_prefix}base"))?,
             arm_bodies,
+            torque_step_n_m: max_torque_n_m
+                .iter()
+                .map(|max| config.env.torque_rate_per_s * max * dt)
+                .collect(),
             max_torque_n_m,
             substeps: config.substeps(segments),
-            torque_step_n_m: config.env.torque_rate_per_s * max_torque_n_m * dt,
             settled,
             config: config.clone(),
             segments,

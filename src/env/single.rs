@@ -87,6 +87,9 @@ pub struct Env {
     backbone: Backbone,
     pos: Vec<[f64; 2]>,
     vel: Vec<[f64; 2]>,
+    /// The 3D arms' points (world), arm after arm.
+    pos3: Vec<[f64; 3]>,
+    vel3: Vec<[f64; 3]>,
     step_in_episode: usize,
     episode_return: f64,
     divergences: u64,
@@ -108,12 +111,15 @@ impl Env {
             goal: Goal {
                 target_plane_m: [0.0, 0.0],
                 target_tip_angle_rad: None,
+                turn: Default::default(),
             },
             held: vec![0.0; nact],
             applied_n_m: vec![0.0; nact],
             torque_frac: vec![0.0; nact],
             pos: vec![[0.0; 2]; BACKBONE_POINTS],
             vel: vec![[0.0; 2]; BACKBONE_POINTS],
+            pos3: vec![[0.0; 3]; model.fingers.iter().map(|f| f.len()).sum()],
+            vel3: vec![[0.0; 3]; model.fingers.iter().map(|f| f.len()).sum()],
             step_in_episode: 0,
             episode_return: 0.0,
             divergences: 0,
@@ -206,19 +212,42 @@ impl Env {
 
     fn observe(&mut self, obs: &mut [f32]) {
         let m = &self.model;
-        let n = m.disc.joints;
+        let n = m.hinge_count;
         let q = &self.data.qpos()[m.arm_qpos..m.arm_qpos + n];
         let qd = &self.data.qvel()[m.arm_dof..m.arm_dof + n];
-        self.backbone.evaluate(q, qd, &mut self.pos, &mut self.vel);
-        for (f, t) in self.torque_frac.iter_mut().zip(&self.applied_n_m) {
-            *f = t / m.max_torque_n_m;
+        if m.fingers.is_empty() {
+            self.backbone.evaluate(q, qd, &mut self.pos, &mut self.vel);
+        } else {
+            let (mut hinge, mut point) = (0, 0);
+            for finger in &m.fingers {
+                let (h, p) = (finger.hinge_count(), finger.len());
+                finger.evaluate(
+                    &q[hinge..hinge + h],
+                    &qd[hinge..hinge + h],
+                    &mut self.pos3[point..point + p],
+                    &mut self.vel3[point..point + p],
+                );
+                hinge += h;
+                point += p;
+            }
+        }
+        for ((f, t), max) in self
+            .torque_frac
+            .iter_mut()
+            .zip(&self.applied_n_m)
+            .zip(&m.max_torque_n_m)
+        {
+            *f = t / max;
         }
         let arm = ArmState {
-            backbone_pos_m: &self.pos,
-            backbone_vel_m_s: &self.vel,
+            backbone_pos_m: if m.fingers.is_empty() { &self.pos } else { &[] },
+            backbone_vel_m_s: if m.fingers.is_empty() { &self.vel } else { &[] },
+            points_m: &self.pos3,
+            points_vel_m_s: &self.vel3,
             applied_torque_frac: &self.torque_frac,
             tip_angle_rad: q.iter().sum(),
         };
+        m.task.track(&self.data, &mut self.goal);
         m.task.observe(&arm, &self.data, &self.goal, obs);
         self.last = m.task.evaluate(&arm, &self.data, &self.goal);
     }
@@ -291,18 +320,19 @@ impl Env {
         mut watch: impl FnMut(&Data),
     ) -> StepInfo {
         let m = self.model.clone();
-        let max_step = m.torque_step_n_m;
         let mut diverged = false;
         let t_physics = Instant::now();
         self.hold(action);
         for _ in 0..m.substeps {
-            for ((&ctrl, applied), &cmd) in m
+            for ((((&ctrl, applied), &cmd), &max), &max_step) in m
                 .ctrl_index
                 .iter()
                 .zip(self.applied_n_m.iter_mut())
                 .zip(&self.held)
+                .zip(&m.max_torque_n_m)
+                .zip(&m.torque_step_n_m)
             {
-                let target = f64::from(cmd) * m.max_torque_n_m;
+                let target = f64::from(cmd) * max;
                 let before = *applied;
                 *applied += (target - before).clamp(-max_step, max_step);
                 // The ramp is continuous in time: a physics step applies its

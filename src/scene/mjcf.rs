@@ -120,7 +120,7 @@ pub fn write_scene(scene: &SceneSpec) -> Result<String, ArmError> {
         }
     }
 
-    write_actuation(&mut w, &scene.arm, &disc, "");
+    write_actuation(&mut w, &[(&scene.arm, &disc, "")]);
     Ok(w.finish())
 }
 

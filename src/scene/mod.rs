@@ -5,9 +5,11 @@
 //! A task adds its objects here in [`task_scene`]: one match arm per task,
 //! with the objects' sizes and places taken from the task's own module.
 
+mod hand;
 mod mjcf;
 mod physics;
 
+pub use hand::{skin_rows, write_hand_scene, HandScene};
 pub use mjcf::write_scene;
 pub use physics::PhysicsOptions;
 
@@ -81,7 +83,34 @@ pub struct SceneSpec {
     pub skin: Option<ContactSkin>,
 }
 
-/// The scene of `config`'s task at `segments` per actuator.
+/// The in-hand scene of `config` (its `arm` is the finger) at `segments`
+/// per finger.
+pub fn hand_scene(config: &Config, segments: usize) -> Result<HandScene, ArmError> {
+    config.arm.discretize(segments)?;
+    let g = STANDARD_GRAVITY_M_S2 * config.env.gravity_factor;
+    let cube = crate::task::in_hand_geometry::CUBE;
+    Ok(HandScene {
+        name: format!("{}_n{segments:02}", config.task.name()),
+        finger: config.arm.clone(),
+        segments,
+        gravity_m_s2: [0.0, 0.0, -g],
+        physics: PhysicsOptions::of(config, segments),
+        skin: ContactSkin {
+            spheres: config.contact.skin_spheres,
+            timeconst_s: config.contact.timeconst_s,
+            impedance: config.contact.impedance,
+            friction: crate::task::in_hand_geometry::pybullet_friction(
+                crate::task::in_hand_geometry::FINGER_FRICTION,
+                cube.friction,
+            ),
+        },
+        palm: crate::task::in_hand_geometry::PALM,
+        cube,
+    })
+}
+
+/// The scene of `config`'s task at `segments` per actuator (a planar task;
+/// the hand's is [`hand_scene`]).
 pub fn task_scene(config: &Config, segments: usize) -> Result<SceneSpec, ArmError> {
     config.arm.discretize(segments)?;
     let task = config.task;
@@ -117,6 +146,13 @@ pub fn task_scene(config: &Config, segments: usize) -> Result<SceneSpec, ArmErro
                     SceneObject::Block(block),
                 ],
             )
+        }
+        TaskKind::InHandManipulation => {
+            return Err(ArmError::OutOfRange(crate::value_error::OutOfRange::new(
+                "task",
+                segments as f64,
+                "a planar task (the hand's scene is scene::hand_scene)",
+            )))
         }
         TaskKind::PlanarReachObstacle => (
             format!(
@@ -158,7 +194,10 @@ pub fn task_scene(config: &Config, segments: usize) -> Result<SceneSpec, ArmErro
 
 /// The MJCF text of a task at N under `config`.
 pub fn scene_xml(config: &Config, segments: usize) -> crate::error::Result<String> {
-    Ok(write_scene(&task_scene(config, segments)?)?)
+    Ok(match config.task {
+        TaskKind::InHandManipulation => write_hand_scene(&hand_scene(config, segments)?)?,
+        _ => write_scene(&task_scene(config, segments)?)?,
+    })
 }
 
 /// The file name of a task's scene at N: `planar_reach_n05.xml`.

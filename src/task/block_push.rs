@@ -173,6 +173,7 @@ impl Task for BlockPush {
         Goal {
             target_plane_m: TARGET_M,
             target_tip_angle_rad: None,
+            turn: Default::default(),
         }
     }
 

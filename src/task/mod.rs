@@ -5,6 +5,8 @@
 //! through the safe wrapper and composes them, as dm_control's suite does.
 
 pub mod block_push;
+pub mod in_hand;
+pub mod in_hand_geometry;
 pub mod observation;
 pub mod planar_reach;
 pub mod planar_reach_obstacle;
@@ -30,6 +32,9 @@ pub enum TaskKind {
     /// Reach around a fixed obstacle to a target beyond it, with a tip
     /// direction asked for.
     PlanarReachObstacle,
+    /// Turn a cube on a palm with four soft fingers bending about two axes
+    /// (SoMoGym's InHandManipulation, 3D).
+    InHandManipulation,
 }
 
 impl TaskKind {
@@ -39,6 +44,7 @@ impl TaskKind {
             TaskKind::PlanarReach => "planar_reach",
             TaskKind::BlockPush => "block_push",
             TaskKind::PlanarReachObstacle => "planar_reach_obstacle",
+            TaskKind::InHandManipulation => "in_hand_manipulation",
         }
     }
 
@@ -52,22 +58,56 @@ impl TaskKind {
             TaskKind::PlanarReachObstacle => {
                 "Reach around a fixed obstacle to a target beyond it (planar, gravity along the arm)"
             }
+            TaskKind::InHandManipulation => {
+                "Turn a cube 45 degrees on a palm with four soft fingers (3D, two bending axes each)"
+            }
         }
     }
 
     /// Every task.
-    pub const ALL: [TaskKind; 3] = [
+    pub const ALL: [TaskKind; 4] = [
+        TaskKind::PlanarReach,
+        TaskKind::BlockPush,
+        TaskKind::PlanarReachObstacle,
+        TaskKind::InHandManipulation,
+    ];
+
+    /// The tasks whose arm bends in a plane (one arm, a 2D backbone).
+    pub const PLANAR: [TaskKind; 3] = [
         TaskKind::PlanarReach,
         TaskKind::BlockPush,
         TaskKind::PlanarReachObstacle,
     ];
 
-    /// The plane the task's arm bends in.
+    /// The frame the task's (first) arm rests and bends in.
     pub fn frame(self) -> PlaneFrame {
         match self {
             TaskKind::PlanarReach | TaskKind::PlanarReachObstacle => REACH_FRAME,
             TaskKind::BlockPush => PUSH_FRAME,
+            TaskKind::InHandManipulation => in_hand_geometry::finger_frame(0),
         }
+    }
+
+    /// The frames of every arm of the task's scene and their name prefixes:
+    /// one unnamed arm on the planar tasks, the four fingers of the hand.
+    pub fn arms(self) -> Vec<(PlaneFrame, String)> {
+        match self {
+            TaskKind::InHandManipulation => (0..in_hand_geometry::FINGERS)
+                .map(|i| {
+                    (
+                        in_hand_geometry::finger_frame(i),
+                        in_hand_geometry::finger_prefix(i),
+                    )
+                })
+                .collect(),
+            _ => vec![(self.frame(), String::new())],
+        }
+    }
+
+    /// Whether the task's arms bend out of a plane (their backbone is
+    /// observed in 3D world coordinates).
+    pub fn is_3d(self) -> bool {
+        self == TaskKind::InHandManipulation
     }
 
     /// The task's observation layout.
@@ -76,6 +116,7 @@ impl TaskKind {
             TaskKind::PlanarReach => &planar_reach::LAYOUT,
             TaskKind::BlockPush => &block_push::LAYOUT,
             TaskKind::PlanarReachObstacle => &planar_reach_obstacle::LAYOUT,
+            TaskKind::InHandManipulation => &in_hand::LAYOUT,
         }
     }
 
@@ -91,6 +132,7 @@ impl TaskKind {
             TaskKind::PlanarReachObstacle => Box::new(
                 planar_reach_obstacle::PlanarReachObstacle::new(model, self.frame())?,
             ),
+            TaskKind::InHandManipulation => Box::new(in_hand::InHand::new(model)?),
         })
     }
 }
@@ -108,13 +150,19 @@ impl std::fmt::Display for TaskKind {
     }
 }
 
-/// What the environment computed about the arm this step, in plane terms.
+/// What the environment computed about the arm this step: in plane terms
+/// on the planar tasks, in world coordinates for arms that bend in 3D.
 #[derive(Debug, Clone, Copy)]
 pub struct ArmState<'a> {
-    /// The 20 backbone points (last = tip), m.
+    /// The 20 backbone points (last = tip), m (planar tasks; empty in 3D).
     pub backbone_pos_m: &'a [[f64; 2]],
     /// Their velocities, m/s.
     pub backbone_vel_m_s: &'a [[f64; 2]],
+    /// Every arm's backbone points in world coordinates, arm after arm
+    /// (the hand: 10 per finger), m (3D tasks; empty on the planar ones).
+    pub points_m: &'a [[f64; 3]],
+    /// Their velocities, m/s.
+    pub points_vel_m_s: &'a [[f64; 3]],
     /// Applied torque per actuator, fraction of the max torque.
     pub applied_torque_frac: &'a [f64],
     /// The tip's direction from +along: the sum of the hinge angles, rad
@@ -138,6 +186,18 @@ pub struct Goal {
     /// convention, see `planar_reach_obstacle`), rad; None when the task
     /// asks for no direction.
     pub target_tip_angle_rad: Option<f64>,
+    /// How far the held object has turned (the hand's cube; zero elsewhere).
+    pub turn: Turn,
+}
+
+/// An object's turn about the vertical, counted across the +-pi seam step
+/// by step ([`Task::track`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Turn {
+    /// Its yaw at the last step, rad.
+    pub yaw_last_rad: f64,
+    /// Its turn since the episode's start, unwrapped, rad.
+    pub yaw_unwrapped_rad: f64,
 }
 
 /// Reward and status of one action step.
@@ -161,6 +221,9 @@ pub trait Task: Send + Sync {
     fn layout(&self) -> &'static ObsLayout;
     /// Samples the episode's goal and start, writing them into `data`.
     fn start_episode(&self, data: &mut Data, rng: &mut ChaCha8Rng) -> Goal;
+    /// Follows the episode after each action step, before `observe`: what
+    /// the task accumulates from step to step (the hand's unwrapped yaw).
+    fn track(&self, _data: &Data, _goal: &mut Goal) {}
     /// Writes the observation (`layout().dim()` entries).
     fn observe(&self, arm: &ArmState, data: &Data, goal: &Goal, out: &mut [f32]);
     /// Reward, distance, success and termination.

@@ -102,6 +102,7 @@ impl Task for PlanarReach {
         Goal {
             target_plane_m: target,
             target_tip_angle_rad: None,
+            turn: Default::default(),
         }
     }
 

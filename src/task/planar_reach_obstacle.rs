@@ -154,6 +154,7 @@ impl Task for PlanarReachObstacle {
         Goal {
             target_plane_m: target,
             target_tip_angle_rad: Some(angle),
+            turn: Default::default(),
         }
     }
 
