@@ -13,12 +13,12 @@ arm:
   mass_kg: 0.0294                # finger mass without its tip, kg (SoMo: 10 links of 0.00294)
   bending_stiffness_n_m2: 0.00437143   # EI about the bend axis, N m^2 (SoMo: 87.4286 at 5 joints)
   damping_time_s: 0.04           # joint damping / joint stiffness, s (SoMo's finger is undamped)
-  max_bend_rad: 3.71708          # bend of a free finger at full torque, rad (65 x 5 / 87.4286)
+  max_bend_rad: 3.71732          # bend of a free finger at full torque, rad: 0.1625 N m x L / EI (65 x 5 / 87.4286)
   neutral_axis_offset_m: -0.006  # the bend hinges' line, m along lateral (away from the palm):
                                  # 6 mm toward the palm (SoMo's neutral_axis_offset 0.12)
   side_axis:
     bending_stiffness_n_m2: 0.0207429  # EI about the side axis, N m^2 (SoMo: 414.857 at 5 joints)
-    max_bend_rad: 0.783418       # 65 x 5 / 414.857: the same full torque 0.1625 N m on both axes
+    max_bend_rad: 0.783401       # 65 x 5 / 414.857: the same full torque 0.1625 N m on both axes
     layout: coincident           # coincident (both axes at every boundary: 1/N^2) | alternating (SoMo's: 1/N)
   tip:
     radius_m: 0.015              # the fingertip sphere, m (SoMo: 0.3)

@@ -126,7 +126,7 @@ fn pgs_pushes_the_block_along_the_same_path_as_newton() {
 
 #[test]
 fn only_the_block_and_the_floor_touch_at_rest() {
-    for task in TaskKind::PLANAR {
+    for task in TaskKind::ALL {
         let model = EnvModel::build(&Config::default_for(task), 5).unwrap();
         let mut data = Data::new(model.model.clone()).unwrap();
         model.settled.restore(&mut data);
@@ -144,6 +144,14 @@ fn only_the_block_and_the_floor_touch_at_rest() {
             }
             TaskKind::BlockPush => assert_eq!(data.ncon(), 4, "{task}"),
             TaskKind::PlanarReach => assert_eq!(data.ncon(), 0, "{task}"),
+            // The cube rests on the palm's ring alone; no finger touches it.
+            TaskKind::InHandManipulation => {
+                let cube = model.model.geom("cube").unwrap();
+                assert_eq!(data.ncon(), 8, "{task}: {:?}", data.contacts());
+                for c in data.contacts() {
+                    assert!(c.geoms.contains(&cube), "{task}: {c:?}");
+                }
+            }
         }
     }
 }
