@@ -35,6 +35,19 @@ pub struct TrainArgs {
     /// Env worker threads (overrides train.env_threads).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=256))]
     pub threads: Option<u64>,
+    /// Stop when learned: end once the top-N evaluation has scored at least
+    /// this success fraction, 0 < S <= 1 (0.9 = 90 %), at --until-evals
+    /// evaluations in a row (overrides train.until_success).
+    #[arg(long, value_name = "S", value_parser = until_arg, conflicts_with = "no_until")]
+    pub until: Option<f64>,
+    /// Consecutive evaluations at --until or above that end the run
+    /// (overrides train.until_evals; default 3).
+    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..=10_000))]
+    pub until_evals: Option<u64>,
+    /// Train the whole budget even if the config (or the resumed run's)
+    /// sets train.until_success.
+    #[arg(long)]
+    pub no_until: bool,
     /// Continue the run in this folder from its last checkpoint.
     #[arg(long, conflicts_with_all = ["task", "config", "out", "segments", "seed"])]
     pub resume: Option<PathBuf>,
@@ -58,14 +71,15 @@ impl TrainReport {
         let s = &self.summary;
         s.last.as_ref().map(|last| {
             format!(
-                "{} steps in {:.0} s ({} updates): last return {:.1}, success {:.0}%, final distance {:.2} cm; learner share of wall time {:.0}%",
+                "{} steps in {:.0} s ({} updates): last return {:.1}, success {:.0}%, final distance {:.2} cm; learner share of wall time {:.0}%; {}",
                 s.steps,
                 s.wall_s,
                 s.updates,
                 last.mean_return,
                 100.0 * last.success_rate,
                 last.mean_final_distance_cm,
-                100.0 * s.learner_share
+                100.0 * s.learner_share,
+                s.stopped.describe()
             )
         })
     }
@@ -81,13 +95,37 @@ impl TrainReport {
     }
 }
 
-/// `--steps` and `--threads`, which a resumed run may change too.
+/// `--until`: a success fraction in (0, 1], named with its range when not.
+fn until_arg(text: &str) -> std::result::Result<f64, String> {
+    let allowed = "a success fraction 0 < S <= 1 (0.9 = 90 %)";
+    let s: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{text}` is not a number; {allowed}"))?;
+    if s > 0.0 && s <= 1.0 {
+        Ok(s)
+    } else {
+        Err(format!("{s} is out of range; {allowed}"))
+    }
+}
+
+/// `--steps`, `--threads` and the stop rule's flags, which a resumed run
+/// may change too.
 fn apply_run_flags(config: &mut Config, args: &TrainArgs) {
     if let Some(s) = args.steps {
         config.train.total_steps = s;
     }
     if let Some(t) = args.threads {
         config.train.env_threads = t as usize;
+    }
+    if args.no_until {
+        config.train.until_success = None;
+    }
+    if let Some(s) = args.until {
+        config.train.until_success = Some(s);
+    }
+    if let Some(k) = args.until_evals {
+        config.train.until_evals = k as usize;
     }
 }
 

@@ -166,6 +166,21 @@ pub struct TrainConfig {
     /// curriculum's last stage, whether or not the curriculum is on.
     #[serde(default)]
     pub eval_segments: Option<usize>,
+    /// Stop when learned (`--until`, as SB3's StopTrainingOnRewardThreshold):
+    /// end the run once `until_evals` consecutive top-N evaluations scored at
+    /// least this success fraction, in (0, 1]; null = train the whole budget.
+    /// Needs `eval_every_steps > 0`.
+    #[serde(default)]
+    pub until_success: Option<f64>,
+    /// Consecutive top-N evaluations at `until_success` or above that end
+    /// the run (`--until-evals`, count >= 1): one lucky evaluation of 50
+    /// episodes is known to only 3-7 points.
+    #[serde(default = "default_until_evals")]
+    pub until_evals: usize,
+}
+
+fn default_until_evals() -> usize {
+    3
 }
 
 fn default_eval_episodes() -> usize {
@@ -177,7 +192,8 @@ fn default_eval_seed() -> u64 {
 }
 
 impl TrainConfig {
-    /// Checks the evaluation fields.
+    /// Checks the evaluation fields and the stop rule, which decides at
+    /// evaluations.
     pub fn validate_eval(&self) -> Result<(), OutOfRange> {
         if !(1..=100_000).contains(&self.eval_episodes) {
             return Err(OutOfRange::new(
@@ -194,6 +210,29 @@ impl TrainConfig {
                     format!("1..={} or null", crate::arm::MAX_SEGMENTS),
                 ));
             }
+        }
+        if let Some(s) = self.until_success {
+            if !(s > 0.0 && s <= 1.0) {
+                return Err(OutOfRange::new(
+                    "train.until_success",
+                    s,
+                    "a success fraction 0 < x <= 1 (0.9 = 90 %), or null",
+                ));
+            }
+            if self.eval_every_steps == 0 {
+                return Err(OutOfRange::new(
+                    "train.eval_every_steps",
+                    0,
+                    "x >= 1 (train.until_success stops at evaluations)",
+                ));
+            }
+        }
+        if !(1..=10_000).contains(&self.until_evals) {
+            return Err(OutOfRange::new(
+                "train.until_evals",
+                self.until_evals,
+                "1..=10000",
+            ));
         }
         Ok(())
     }

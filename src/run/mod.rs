@@ -9,12 +9,14 @@
 //!   checkpoints/update-<u>.safetensors
 //!   plots/training.png
 //!   lock                        while a process trains here (see lock.rs)
+//!   stopped.json                why the last session ended (see stop.rs)
 //! ```
 
 mod lock;
 mod metrics;
 mod plot;
 mod resume;
+mod stop;
 
 pub use lock::{LockError, LockOwner, RunLock, LOCK_FILE};
 
@@ -24,6 +26,7 @@ pub use metrics::{read_metrics, truncate_metrics, MetricsRow, MetricsWriter};
 pub(crate) use plot::{axis_label, draw_legend, palette, trailing_mean, write_png, TAB10};
 pub use plot::{draw_training, PLOT_SIZE_PX};
 pub use resume::{load_newest_readable, BestPolicy, ResumeState};
+pub use stop::{clear_stopped, read_stopped, success_streak, write_stopped, Stopped, STOPPED_FILE};
 
 use crate::error::{Error, Result};
 use crate::fsutil;

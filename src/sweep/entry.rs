@@ -6,7 +6,7 @@ use super::{entry_at, twice_top_segments, CROSS_SEGMENTS};
 use crate::config::Config;
 use crate::error::{Error, Result};
 use crate::eval::{evaluate, load_policy};
-use crate::run::{RunDir, RunLock, LOCK_FILE};
+use crate::run::{RunDir, RunLock, Stopped, LOCK_FILE};
 use crate::sweep::state::write_done;
 use crate::sweep::{run_state, DoneRecord, EntryEval, Plan, RunState, SweepError, PLAN_FILE};
 use crate::train::{train, TrainOptions};
@@ -124,6 +124,7 @@ fn evaluate_and_finish(
     steps: u64,
     updates: u64,
     wall_s: f64,
+    stopped: Stopped,
 ) -> Result<DoneRecord> {
     let _lock = RunLock::acquire(root)?;
     let mut policy = load_policy(root, None)?;
@@ -180,6 +181,7 @@ fn evaluate_and_finish(
             cross_success: cross,
             twice_top_n: Some(twice_top_n),
         },
+        stopped: Some(stopped),
     };
     write_done(root, &record)?;
     Ok(record)
@@ -249,6 +251,7 @@ pub fn run_entry(dir: &Path, index: usize, opts: &RunEntryOptions) -> Result<Ent
         summary.steps,
         summary.updates,
         summary.wall_s,
+        summary.stopped,
     )?;
     Ok(EntryOutcome::Finished {
         resumed_from: resume,

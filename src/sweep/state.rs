@@ -8,7 +8,7 @@
 use crate::error::{Error, Result};
 use crate::fsutil;
 use crate::ppo::read_info;
-use crate::run::RunDir;
+use crate::run::{RunDir, Stopped};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -58,6 +58,10 @@ pub struct DoneRecord {
     pub wall_s: f64,
     /// The evaluation after training.
     pub eval: EntryEval,
+    /// Why training ended (the budget, or `train.until_success`); None in
+    /// a `done.json` from before it.
+    #[serde(default)]
+    pub stopped: Option<Stopped>,
 }
 
 /// Where a run folder stands.

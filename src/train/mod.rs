@@ -30,8 +30,8 @@ use crate::error::Result;
 use crate::fsutil;
 use crate::ppo::Learner;
 use crate::run::{
-    draw_training, load_newest_readable, truncate_metrics, BestPolicy, MetricsRow, MetricsWriter,
-    ResumeState, RunDir, RunLock,
+    clear_stopped, draw_training, load_newest_readable, success_streak, truncate_metrics,
+    write_stopped, BestPolicy, MetricsRow, MetricsWriter, ResumeState, RunDir, RunLock, Stopped,
 };
 use indicatif::ProgressBar;
 use std::path::{Path, PathBuf};
@@ -69,6 +69,8 @@ pub struct TrainSummary {
     pub last: Option<MetricsRow>,
     /// Whether Ctrl-C stopped the run early.
     pub interrupted: bool,
+    /// Why training ended (also in the run folder's `stopped.json`).
+    pub stopped: Stopped,
 }
 
 /// Env seed of a segment of the run: distinct per stage and per resume, so a
@@ -142,6 +144,12 @@ pub fn train(config: &Config, run: &RunDir, opts: &TrainOptions) -> Result<Train
         }
     }
     bar.finish_and_clear();
+    let stopped = match t.until_fired() {
+        Some(until) => until,
+        None if interrupted => Stopped::Interrupted { step: t.step() },
+        None => Stopped::Budget { step: t.step() },
+    };
+    write_stopped(run.root(), &stopped)?;
     let session_s = t.session.elapsed().as_secs_f64();
     Ok(TrainSummary {
         steps: t.step(),
@@ -160,6 +168,7 @@ pub fn train(config: &Config, run: &RunDir, opts: &TrainOptions) -> Result<Train
             .or_else(|| t.history().last())
             .cloned(),
         interrupted,
+        stopped,
     })
 }
 
@@ -187,6 +196,8 @@ pub struct Trainer {
     resumed_from: Option<PathBuf>,
     /// The policy `checkpoints/best.safetensors` holds.
     best: Option<BestPolicy>,
+    /// Set once the stop rule (`train.until_success`) has fired.
+    until: Option<Stopped>,
     /// Held while the trainer lives: no other process trains into `run`.
     _lock: RunLock,
 }
@@ -234,6 +245,8 @@ impl Trainer {
             fsutil::write_atomic(&run.config_path(), config.to_yaml().as_bytes())?;
             Vec::new()
         };
+        clear_stopped(run.root())?;
+        let until = until_met(config, step, &history);
         let metrics = MetricsWriter::open(&run.metrics_path())?;
         let vec = Self::build_envs(config, run, &schedule, update)?;
         let rollouts = Rollouts::new(config, vec, &mut learner)?;
@@ -258,6 +271,7 @@ impl Trainer {
             } else {
                 None
             },
+            until,
             _lock: lock,
         })
     }
@@ -326,9 +340,18 @@ impl Trainer {
     pub fn updates(&self) -> u64 {
         self.update
     }
-    /// Whether the step budget is spent.
+    /// Whether training is over: the step budget is spent or the stop
+    /// rule has fired.
     pub fn finished(&self) -> bool {
+        self.budget_spent() || self.until.is_some()
+    }
+    /// Whether the step budget is spent.
+    pub fn budget_spent(&self) -> bool {
         self.update >= self.total_updates
+    }
+    /// The stop rule's record once it has fired (`train.until_success`).
+    pub fn until_fired(&self) -> Option<Stopped> {
+        self.until
     }
     /// Rows written to metrics.csv so far (resumed ones included).
     pub fn history(&self) -> &[MetricsRow] {
@@ -366,7 +389,8 @@ impl Trainer {
         self.step += batch;
         self.update += 1;
         let every = self.config.train.eval_every_steps;
-        let evaluation = if every > 0 && (self.step / every > before / every || self.finished()) {
+        let evaluation = if every > 0 && (self.step / every > before / every || self.budget_spent())
+        {
             Some(self.yardstick.evaluate(
                 &self.config,
                 &mut self.learner,
@@ -411,6 +435,9 @@ impl Trainer {
         self.rollouts.count_steps(batch);
         self.metrics.append(&row)?;
         self.history.push(row.clone());
+        if eval_top.is_some() {
+            self.until = until_met(&self.config, self.step, &self.history);
+        }
         Ok(row)
     }
 
@@ -477,6 +504,26 @@ impl Trainer {
             &self.run.plots_dir().join("training.png"),
         )
     }
+}
+
+/// The stop rule's verdict on the evaluations in `history` at `step`:
+/// fired when the latest `train.until_evals` of them all scored at least
+/// `train.until_success` at the top N. A resumed run counts the
+/// evaluations of its metrics.csv, under the threshold in force now.
+fn until_met(config: &Config, step: u64, history: &[MetricsRow]) -> Option<Stopped> {
+    let threshold = config.train.until_success?;
+    let evals: Vec<f64> = history
+        .iter()
+        .map(|r| r.eval_top_success)
+        .filter(|s| s.is_finite())
+        .collect();
+    let streak = success_streak(evals.iter().copied(), threshold);
+    (streak >= config.train.until_evals).then(|| Stopped::Until {
+        step,
+        success: evals.last().copied().unwrap_or(f64::NAN),
+        evaluations: streak,
+        threshold,
+    })
 }
 
 /// The best policy's own record, from `checkpoints/best.safetensors`: a run
