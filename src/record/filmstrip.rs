@@ -1,6 +1,7 @@
 //! The filmstrip: up to 12 evenly spaced steps of one episode in a 4x3
 //! grid, all in the same window, so the motion reads at a glance.
 
+use super::action_bars::{draw_action_bars, draw_legend, ActionBars, PANEL_BARS_PX};
 use super::render::{
     draw_panel, text, PanelStyle, FILMSTRIP_COLUMNS, FILMSTRIP_ROWS, FILMSTRIP_SIZE_PX,
     FILMSTRIP_TITLE_PX,
@@ -34,12 +35,29 @@ pub(crate) fn draw_filmstrip(
     title_band
         .titled(&title, ("sans-serif", 22).into_font().color(&BLACK))
         .map_err(text)?;
+    let has_applied = ep
+        .states
+        .iter()
+        .all(|s| s.applied_action.len() == s.action.len());
+    let (band_w, _) = title_band.dim_in_pixel();
+    draw_legend(&title_band, (band_w as i32 - 120, 4), has_applied)?;
     let panels = grid.split_evenly((FILMSTRIP_ROWS, FILMSTRIP_COLUMNS));
     let style = PanelStyle::PANEL;
     let mut window = None;
     for (panel, &index) in panels.iter().zip(&indices) {
         let state = &ep.states[index];
         let caption = format!("step {}  t = {:.2} s", state.step, ep.frames[index].time_s);
+        let (panel_w, panel_h) = panel.dim_in_pixel();
+        let (panel, strip) = panel.split_horizontally(panel_w.saturating_sub(PANEL_BARS_PX));
+        let (left_px, top_px) = strip.get_base_pixel();
+        let bars = ActionBars {
+            left_px,
+            top_px,
+            size_px: (PANEL_BARS_PX.min(panel_w), panel_h),
+            actuators: state.action.len(),
+            labelled: false,
+        };
+        draw_action_bars(&strip, &bars, state)?;
         let area = panel
             .titled(&caption, ("sans-serif", 14).into_font().color(&BLACK))
             .map_err(text)?;

@@ -6,6 +6,7 @@
 //! [`read_recording`] decodes such a file back and [`render_recording`]
 //! draws one episode of it as PNG frames plus a filmstrip.
 
+mod action_bars;
 mod episodes;
 mod filmstrip;
 pub mod foxglove;
@@ -17,12 +18,13 @@ mod state;
 mod view;
 mod writer;
 
+pub use action_bars::{ActionBars, FRAME_BARS_PX};
 pub use episodes::{export, random_actor, scene_frame, state_record, Actor};
 pub use frame::{BlockPose, ObstaclePose, SceneFrame, StateRecord};
 pub use reader::{read_recording, EpisodeRecording, Recording};
 pub use render::{
     render_frame_rgb, render_recording, RenderOptions, RenderSummary, FILMSTRIP_COLUMNS,
-    FILMSTRIP_PANEL_PX, FILMSTRIP_ROWS, FILMSTRIP_SIZE_PX, FRAME_SIZE_PX,
+    FILMSTRIP_PANEL_PX, FILMSTRIP_ROWS, FILMSTRIP_SIZE_PX, FRAME_SIZE_PX, FRAME_TITLE_PX,
 };
 pub use scene_update::{
     ARM_ENTITY, BLOCK_ENTITY, FLOOR_ENTITY, OBSTACLE_ENTITY, SCENE_TOPIC, TARGET_ENTITY,

@@ -2,12 +2,14 @@
 //! a filmstrip, seen along the normal of the plane of motion.
 //!
 //! Image sizes are fixed so renders of different runs compare side by
-//! side: frames are [`FRAME_SIZE_PX`] (640x640), the filmstrip is
-//! [`FILMSTRIP_SIZE_PX`] (1280x1000: a 40 px title over a 4x3 grid of
-//! 320x320 panels). Each episode is drawn in one fixed window that holds
+//! side: frames are [`FRAME_SIZE_PX`] (640x640: a 34 px title over the
+//! scene and, at its right, the action bars of [`ActionBars`]), the
+//! filmstrip is [`FILMSTRIP_SIZE_PX`] (1280x1000: a 40 px title over a 4x3
+//! grid of 320x320 panels, each with its own narrow bars). Each episode is drawn in one fixed window that holds
 //! all of its motion, at equal scale on both axes, axes in cm. Text needs
 //! fontconfig and a sans-serif font (fonts-dejavu-core).
 
+use super::action_bars::{draw_action_bars, ActionBars, FRAME_BARS_PX};
 use super::filmstrip::draw_filmstrip;
 use super::view::{block_outline, fit_window, obstacle_outline, Plane, Window};
 use super::{EpisodeRecording, RecordError, Recording, SceneFrame};
@@ -17,6 +19,8 @@ use std::path::{Path, PathBuf};
 
 /// Size of every frame PNG, pixels (width, height).
 pub const FRAME_SIZE_PX: (u32, u32) = (640, 640);
+/// Height of a frame's title band, pixels.
+pub const FRAME_TITLE_PX: u32 = 34;
 /// Columns of the filmstrip grid.
 pub const FILMSTRIP_COLUMNS: usize = 4;
 /// Rows of the filmstrip grid (so at most 12 panels).
@@ -190,9 +194,14 @@ fn draw_frame_on(
         "{}  N={}  episode {}  step {}  t = {:.2} s{solved}",
         rec.task, rec.segments, ep.episode, state.step, frame.time_s
     );
-    let area = root
+    let (title_band, below) = root.split_vertically(FRAME_TITLE_PX);
+    title_band
         .titled(&title, ("sans-serif", 20).into_font().color(&BLACK))
         .map_err(text)?;
+    let (width, _) = below.dim_in_pixel();
+    let (area, strip) = below.split_horizontally(width.saturating_sub(FRAME_BARS_PX));
+    let bars = ActionBars::frame(root.dim_in_pixel(), FRAME_TITLE_PX, state.action.len());
+    draw_action_bars(&strip, &bars, state)?;
     let style = PanelStyle::FRAME;
     let window = fit_window(
         plane,
