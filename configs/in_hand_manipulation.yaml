@@ -96,6 +96,9 @@ train:
   eval_episodes: 50              # episodes per evaluation (deterministic actions)
   eval_seed: 777001              # seed of the evaluation episodes: the same in every arm
   eval_segments: null            # top N to evaluate at; null = the last curriculum stage
+  until_success: null            # stop when learned (--until): end once until_evals consecutive top-N
+                                 # evaluations scored at least this success fraction, 0 < x <= 1; null = off
+  until_evals: 3                 # consecutive evaluations at until_success or above that end the run (--until-evals)
 
 # The fidelity curriculum: first stages, not yet measured (issue 34 chooses them by
 # `fidelity --across-n` and tuning seeds).

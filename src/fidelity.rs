@@ -487,6 +487,7 @@ pub fn measure_default(config: &Config, segments: usize, seeds: usize) -> Result
 }
 
 mod across_n;
+pub mod arc;
 pub mod contact;
 mod contact_plot;
 mod contact_report;

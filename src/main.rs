@@ -4,7 +4,7 @@
 
 use clap::{Parser, Subcommand};
 use complexity_curriculum::commands::{
-    bench_env_cmd, bench_train_cmd, bench_update_cmd, compare_cmd, diagnose_cmd, eval_cmd,
+    arc_cmd, bench_env_cmd, bench_train_cmd, bench_update_cmd, compare_cmd, diagnose_cmd, eval_cmd,
     export_cmd, fidelity_cmd, layout_cmd, mjcf_cmd, plot_cmd, reachable_cmd, render_cmd, sweep_cmd,
     train_cmd,
 };
@@ -62,6 +62,9 @@ enum Command {
     /// Training steps/s of the rollout workers, with the time per step split
     /// by thread (physics, observation, inference, update, waiting).
     BenchTrain(bench_train_cmd::BenchTrainArgs),
+    /// A free arm's tip under a pure moment against the closed-form arc, at
+    /// several N (either axis of a finger).
+    Arc(arc_cmd::ArcArgs),
     /// Error of a physics step against the same scene at 0.1 ms (JSON line).
     Fidelity(fidelity_cmd::FidelityArgs),
     /// Why a run stalls: its learning signals over training and where its
@@ -102,6 +105,7 @@ fn run(command: &Command) -> complexity_curriculum::Result<()> {
         Command::BenchEnv(a) => bench_env_cmd::run(a, out),
         Command::BenchUpdate(a) => bench_update_cmd::run(a, out),
         Command::BenchTrain(a) => bench_train_cmd::run(a, out),
+        Command::Arc(a) => arc_cmd::run(a, out),
         Command::Fidelity(a) => fidelity_cmd::run(a, out),
         Command::Diagnose(a) => diagnose_cmd::run(a, out),
     }

@@ -12,13 +12,22 @@ use nalgebra::Vector3;
 /// continues straight along its end tangent. About the bend axis the arc is
 /// the neutral axis's (`neutral_axis_offset_m` along `lateral`), and the
 /// centre line ends that offset from it, across the end's section.
-pub fn tip_under_moment_m(arm: &ArmSpec, frame: &PlaneFrame, axis: Axis, moment_n_m: f64) -> [f64; 3] {
+pub fn tip_under_moment_m(
+    arm: &ArmSpec,
+    frame: &PlaneFrame,
+    axis: Axis,
+    moment_n_m: f64,
+) -> [f64; 3] {
     let along = Vector3::from(frame.along);
     let lateral = Vector3::from(frame.lateral);
     let bend_axis = along.cross(&lateral);
     let (stiffness, offset, toward) = match axis {
         // A positive bend turns `along` toward `lateral`.
-        Axis::Bend => (arm.bending_stiffness_n_m2, arm.neutral_axis_offset_m, lateral),
+        Axis::Bend => (
+            arm.bending_stiffness_n_m2,
+            arm.neutral_axis_offset_m,
+            lateral,
+        ),
         // A positive side turn (about `lateral`) turns `along` toward -bend axis.
         Axis::Side => (
             arm.side_axis
@@ -70,7 +79,10 @@ mod tests {
         let m = std::f64::consts::FRAC_PI_2 * arm.bending_stiffness_n_m2 / arm.length_m;
         let r = 2.0 * arm.length_m / std::f64::consts::PI;
         let tip = tip_under_moment_m(&arm, &FRAME, Axis::Bend, m);
-        assert!((tip[1] - r).abs() < 1e-12 && (tip[2] + r).abs() < 1e-12, "{tip:?}");
+        assert!(
+            (tip[1] - r).abs() < 1e-12 && (tip[2] + r).abs() < 1e-12,
+            "{tip:?}"
+        );
         // The neutral axis 1 mm toward `lateral` (inside the bend): the
         // centre line lies outside it, on a radius 1 mm larger about a centre
         // 1 mm further over.

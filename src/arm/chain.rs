@@ -39,7 +39,15 @@ pub fn write_defaults(
     classes: impl FnOnce(&mut XmlWriter),
 ) {
     w.open("default", &[]);
-    write_arm_defaults(w, frame, arm, disc, hinge_damping_n_m_s_per_rad, contact, "");
+    write_arm_defaults(
+        w,
+        frame,
+        arm,
+        disc,
+        hinge_damping_n_m_s_per_rad,
+        contact,
+        "",
+    );
     classes(w);
     w.close();
 }
@@ -116,7 +124,12 @@ fn cylinder_inertia(mass: f64, len: f64, r: f64, along: [f64; 3]) -> [f64; 3] {
 
 /// Principal inertia of a solid box (`len` along `along`, `width` along
 /// `across`, `thick` along the third world axis) about the world axes.
-fn box_inertia(mass: f64, (len, width, thick): (f64, f64, f64), along: [f64; 3], across: [f64; 3]) -> [f64; 3] {
+fn box_inertia(
+    mass: f64,
+    (len, width, thick): (f64, f64, f64),
+    along: [f64; 3],
+    across: [f64; 3],
+) -> [f64; 3] {
     let mut out = [0.0; 3];
     for (i, o) in out.iter_mut().enumerate() {
         // The extent along world axis i, then the inertia about it.
@@ -160,7 +173,14 @@ pub fn write_chain(
     let spheres = |w: &mut XmlWriter, body: usize, start_m: f64| {
         if skin.is_some() {
             let across = frame.hinge_axis();
-            write_skin_of_body(w, (&arc, r), disc, (body, start_m, frame.along), (&rows, across), prefix);
+            write_skin_of_body(
+                w,
+                (&arc, r),
+                disc,
+                (body, start_m, frame.along),
+                (&rows, across),
+                prefix,
+            );
         }
     };
     let segment_geom = |len: f64| -> Vec<(&'static str, String)> {
@@ -269,7 +289,10 @@ fn write_fingertip(
     let inertia = 0.4 * tip.mass_kg * tip.radius_m * tip.radius_m;
     w.open(
         "body",
-        &[("name", format!("{prefix}fingertip")), ("pos", nums(&centre))],
+        &[
+            ("name", format!("{prefix}fingertip")),
+            ("pos", nums(&centre)),
+        ],
     );
     w.leaf(
         "inertial",

@@ -100,7 +100,8 @@ pub(super) fn write_skin_of_body(
             continue;
         }
         for (row, &off) in rows.iter().enumerate() {
-            let offset: [f64; 3] = std::array::from_fn(|i| along[i] * (s - start_m) + across[i] * off);
+            let offset: [f64; 3] =
+                std::array::from_fn(|i| along[i] * (s - start_m) + across[i] * off);
             w.leaf(
                 "geom",
                 &[

@@ -244,7 +244,12 @@ impl ArmSpec {
                 tip.radius_m > 0.0 && tip.radius_m < self.length_m,
                 "0 < radius_m < length_m",
             )?;
-            check("tip.mass_kg", tip.mass_kg, tip.mass_kg >= 0.0, "mass_kg >= 0")?;
+            check(
+                "tip.mass_kg",
+                tip.mass_kg,
+                tip.mass_kg >= 0.0,
+                "mass_kg >= 0",
+            )?;
             for (k, &o) in tip.offset_m.iter().enumerate() {
                 check(
                     &format!("tip.offset_m[{k}]"),
@@ -344,9 +349,7 @@ impl Discretization {
         match self.side {
             None => &[Axis::Bend],
             Some((_, _, HingeLayout::Coincident)) => &[Axis::Bend, Axis::Side],
-            Some((_, _, HingeLayout::Alternating)) if (j % self.segments) % 2 == 0 => {
-                &[Axis::Bend]
-            }
+            Some((_, _, HingeLayout::Alternating)) if (j % self.segments) % 2 == 0 => &[Axis::Bend],
             Some((_, _, HingeLayout::Alternating)) => &[Axis::Side],
         }
     }

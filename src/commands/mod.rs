@@ -7,6 +7,7 @@
 //! shares a name with the library module it drives (`train_cmd` calls
 //! `crate::train`).
 
+pub mod arc_cmd;
 pub mod bench_env_cmd;
 pub mod bench_train_cmd;
 pub mod bench_update_cmd;

@@ -31,8 +31,7 @@ pub const BLOCK_PUSH_YAML: &str = include_str!("../../configs/block_push.yaml");
 pub const PLANAR_REACH_OBSTACLE_YAML: &str =
     include_str!("../../configs/planar_reach_obstacle.yaml");
 /// Embedded default configuration of in-hand manipulation.
-pub const IN_HAND_MANIPULATION_YAML: &str =
-    include_str!("../../configs/in_hand_manipulation.yaml");
+pub const IN_HAND_MANIPULATION_YAML: &str = include_str!("../../configs/in_hand_manipulation.yaml");
 
 /// A whole run configuration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -334,7 +333,11 @@ mod tests {
         for task in TaskKind::ALL {
             let c = Config::default_for(task);
             assert_eq!(c.task, task);
-            assert_eq!(c.arm, ArmSpec::default());
+            let arm = match task {
+                TaskKind::InHandManipulation => crate::task::in_hand_geometry::somogym_finger(),
+                _ => ArmSpec::default(),
+            };
+            assert_eq!(c.arm, arm);
             // The resolved YAML reads back to the same config.
             let back = Config::from_yaml_over_defaults(task, &c.to_yaml(), "round trip").unwrap();
             assert_eq!(back, c);

@@ -149,7 +149,8 @@ impl EnvModel {
                     hinge_qpos.push(model.jnt_qposadr(joint));
                     hinge_dof.push(model.jnt_dofadr(joint));
                 }
-                arm_bodies.push(model.body(&format!("{prefix}{}", disc.hinge_name(j, Axis::Bend)))?);
+                arm_bodies
+                    .push(model.body(&format!("{prefix}{}", disc.hinge_name(j, Axis::Bend)))?);
             }
         }
         let contiguous = |v: &[usize]| v.windows(2).all(|w| w[1] == w[0] + 1);

@@ -109,7 +109,14 @@ pub fn write_hand_scene(scene: &HandScene) -> Result<String, ArmError> {
     write_palm(&mut w, &scene.palm);
     write_cube(&mut w, &scene.cube);
     for (frame, prefix) in frames.iter().zip(&prefixes) {
-        write_chain(&mut w, frame, &scene.finger, &disc, Some(&scene.skin), prefix);
+        write_chain(
+            &mut w,
+            frame,
+            &scene.finger,
+            &disc,
+            Some(&scene.skin),
+            prefix,
+        );
     }
     w.close();
 
@@ -137,7 +144,10 @@ fn write_base_box(w: &mut XmlWriter, i: usize, frame: &PlaneFrame) {
             ("type", "box".into()),
             ("size", nums(&hand::BASE_HALF_M)),
             ("pos", nums(&centre)),
-            ("xyaxes", format!("{} {}", nums(&frame.hinge_axis()), nums(&y))),
+            (
+                "xyaxes",
+                format!("{} {}", nums(&frame.hinge_axis()), nums(&y)),
+            ),
             ("rgba", "0.1 0.8 0.1 1".into()),
         ],
     );

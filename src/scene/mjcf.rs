@@ -93,7 +93,9 @@ pub fn write_scene(scene: &SceneSpec) -> Result<String, ArmError> {
         &disc,
         [
             scene.physics.hinge_damping(&disc),
-            scene.physics.hinge_damping_about(&disc, crate::arm::Axis::Side),
+            scene
+                .physics
+                .hinge_damping_about(&disc, crate::arm::Axis::Side),
         ],
         capsule_contact.map(|friction| (ARM_CONTYPE, friction)),
         |w| {
@@ -112,7 +114,14 @@ pub fn write_scene(scene: &SceneSpec) -> Result<String, ArmError> {
             SceneObject::Obstacle(obstacle) => write_obstacle(&mut w, scene, obstacle, masks),
         }
     }
-    write_chain(&mut w, &scene.frame, &scene.arm, &disc, scene.skin.as_ref(), "");
+    write_chain(
+        &mut w,
+        &scene.frame,
+        &scene.arm,
+        &disc,
+        scene.skin.as_ref(),
+        "",
+    );
     w.close();
     if pairs {
         if let Some(skin) = &scene.skin {

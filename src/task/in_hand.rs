@@ -131,7 +131,11 @@ impl InHand {
 
     fn cube_pos(&self, data: &Data) -> [f64; 3] {
         let q = data.qpos();
-        [q[self.cube_qpos], q[self.cube_qpos + 1], q[self.cube_qpos + 2]]
+        [
+            q[self.cube_qpos],
+            q[self.cube_qpos + 1],
+            q[self.cube_qpos + 2],
+        ]
     }
 
     fn cube_quat(&self, data: &Data) -> [f64; 4] {

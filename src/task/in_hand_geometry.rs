@@ -4,7 +4,7 @@
 //! From GrauleM/somogym `environments/InHandManipulation/InHandManipulation.py`
 //! and its `definitions/` (IHM_finger.yaml, cube.urdf, palm.urdf).
 
-use crate::arm::PlaneFrame;
+use crate::arm::{ArmSpec, HingeLayout, PlaneFrame, SideAxis, TipSpec};
 use nalgebra::{Rotation3, Vector3};
 
 /// SoMo's world scale: its lengths are 20x SI metres.
@@ -120,6 +120,33 @@ pub fn finger_frame(i: usize) -> PlaneFrame {
     }
 }
 
+/// SoMoGym's finger (IHM_finger.yaml) in SI units, as the embedded config
+/// writes it: EI per axis is SoMo's joint stiffness at 5 joints per axis as
+/// k L / (400 x 5), the full torque 65 / 400 N m on both axes.
+pub fn somogym_finger() -> ArmSpec {
+    ArmSpec {
+        length_m: 0.1,
+        actuators: 1,
+        radius_m: 0.0085,
+        mass_kg: 0.0294,
+        bending_stiffness_n_m2: 0.00437143,
+        damping_time_s: 0.04,
+        max_bend_rad: 3.71732,
+        side_axis: Some(SideAxis {
+            bending_stiffness_n_m2: 0.0207429,
+            max_bend_rad: 0.783401,
+            layout: HingeLayout::Coincident,
+        }),
+        neutral_axis_offset_m: -0.006,
+        width_m: Some(0.023),
+        tip: Some(TipSpec {
+            radius_m: 0.015,
+            mass_kg: 0.015,
+            offset_m: [-0.005, 0.005],
+        }),
+    }
+}
+
 /// The name prefix of finger `i`'s parts (`f0_`..`f3_`).
 pub fn finger_prefix(i: usize) -> String {
     format!("f{i}_")
@@ -128,6 +155,20 @@ pub fn finger_prefix(i: usize) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_finger_is_somogyms_in_si_units() {
+        let f = somogym_finger();
+        let scale2 = SOMO_SCALE * SOMO_SCALE;
+        // SoMo's joint stiffness at 5 joints per axis, and its torque 65.
+        let k = |ei: f64| ei * 5.0 / f.length_m * scale2;
+        assert!((k(f.bending_stiffness_n_m2) - 87.4286).abs() < 1e-3);
+        let side = f.side_axis.as_ref().unwrap();
+        assert!((k(side.bending_stiffness_n_m2) - 414.857).abs() < 1e-3);
+        assert!((f.max_torque_n_m() * scale2 - 65.0).abs() < 1e-3);
+        assert!((f.side_max_torque_n_m().unwrap() * scale2 - 65.0).abs() < 1e-3);
+        assert!((f.mass_kg - 10.0 * 0.00294).abs() < 1e-12);
+    }
 
     #[test]
     fn fingers_tilt_outward_and_their_first_axis_is_the_base_x_axis() {
@@ -144,7 +185,10 @@ mod tests {
             // SoMo's joint type 1 turns about the base's x axis (yawed).
             let yaw = FINGER_YAW_DEG[i].to_radians();
             let x = Vector3::new(yaw.cos(), yaw.sin(), 0.0);
-            assert!((Vector3::from(f.hinge_axis()) - x).norm() < 1e-12, "finger {i}");
+            assert!(
+                (Vector3::from(f.hinge_axis()) - x).norm() < 1e-12,
+                "finger {i}"
+            );
         }
     }
 }
