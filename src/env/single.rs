@@ -182,6 +182,13 @@ impl Env {
         &self.pos
     }
 
+    /// Every 3D arm's backbone points (world, m; the hand: 10 per finger,
+    /// finger after finger) as of the last observation; empty on the planar
+    /// tasks.
+    pub fn points_m(&self) -> &[[f64; 3]] {
+        &self.pos3
+    }
+
     /// Recomputes MuJoCo's derived quantities (body and site positions) for
     /// the current state. `mj_step` leaves them one step behind the state the
     /// observation describes; recording and tests that read them call this.
