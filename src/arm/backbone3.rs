@@ -107,12 +107,14 @@ impl Backbone3 {
                 piece.velocity += piece.angular.cross(&(end - piece.origin));
                 piece.origin = end;
                 for &axis in self.hinges_after[k] {
+                    // As MuJoCo: each joint's axis and anchor in the body
+                    // frame as the joints before it left it.
                     let (u, anchor) = match axis {
                         Axis::Bend => (
                             piece.rotation * bend_axis,
-                            end + piece.rotation * lateral * self.offset_m,
+                            piece.origin + piece.rotation * lateral * self.offset_m,
                         ),
-                        Axis::Side => (piece.rotation * lateral, end),
+                        Axis::Side => (piece.rotation * lateral, piece.origin),
                     };
                     let turn = Rotation3::from_axis_angle(&Unit::new_unchecked(u), q[hinge]);
                     let moved = anchor + turn * (piece.origin - anchor);

@@ -107,6 +107,23 @@ impl std::fmt::Debug for EnvModel {
     }
 }
 
+/// The geoms the task's object rests on, which nothing else touches: the
+/// floor (pushing), the palm's ring (the hand; consecutive geoms).
+fn resting_geoms(model: &Model) -> Option<(crate::mujoco::GeomId, usize)> {
+    if let Ok(floor) = model.geom("floor") {
+        return Some((floor, 1));
+    }
+    let first = model.geom("palm_ring0").ok()?;
+    let count = (0..)
+        .take_while(|k| {
+            model
+                .geom(&format!("palm_ring{k}"))
+                .is_ok_and(|g| g.index() == first.index() + k)
+        })
+        .count();
+    Some((first, count))
+}
+
 impl EnvModel {
     /// Generates the task's scene at `segments`, compiles it and settles it.
     /// `config` must be valid ([`Config::validate`]; the loaders check it).
@@ -123,11 +140,12 @@ impl EnvModel {
         let mut model = Model::from_xml(&xml)?;
         if model.integrator() == Integrator::Euler {
             let p = &config.physics;
-            // The floor only the block rests on: while every contact is on
-            // it, the arm touches nothing.
-            let resting = match (p.resting_solver, model.geom("floor")) {
-                (Some(solver), Ok(floor)) => Some((floor, solver)),
-                _ => None,
+            // The floor only the block rests on, the palm's ring only the
+            // cube rests on: while every contact is on them, the arm touches
+            // nothing.
+            let resting = match p.resting_solver {
+                Some(solver) => resting_geoms(&model).map(|(first, count)| (first, count, solver)),
+                None => None,
             };
             model.set_step_options(StepOptions {
                 resting,

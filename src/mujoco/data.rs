@@ -185,16 +185,20 @@ impl Data {
         match self.model.step_plan() {
             StepPlan::MjStep => self.mj_step_n(n as usize),
             StepPlan::Written { fold, free, .. } => {
-                let (twin, resting) = match free {
-                    Some((twin, geom)) => (twin.as_ptr() as *const ffi::mjModel, geom.0 as i32),
-                    None => (std::ptr::null(), -1),
+                let (twin, resting, count) = match free {
+                    Some((twin, geom, count)) => (
+                        twin.as_ptr() as *const ffi::mjModel,
+                        geom.0 as i32,
+                        *count as i32,
+                    ),
+                    None => (std::ptr::null(), -1, 0),
                 };
                 let fold = i32::from(*fold);
                 // SAFETY: valid model, twin (same sizes: a copy) and data
                 // pointers, exclusive access to data; the shim checked the
                 // model is eligible when the plan was set.
                 self.guarded("mj_step", |m, d| unsafe {
-                    ffi::ccmj_euler_step_n(m, twin, resting, fold, d, n)
+                    ffi::ccmj_euler_step_n(m, twin, resting, count, fold, d, n)
                 })
             }
         }

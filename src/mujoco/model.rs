@@ -68,8 +68,8 @@ pub(super) enum StepPlan {
         /// Damping folded into the mass matrix (always where it is exact;
         /// under contact when asked).
         fold: bool,
-        /// The solver twin and the resting geom, when set.
-        free: Option<(NonNull<ffi::mjModel>, GeomId)>,
+        /// The solver twin and the resting geoms (first, count), when set.
+        free: Option<(NonNull<ffi::mjModel>, GeomId, usize)>,
         /// Whether this is `mj_step` exactly (bit for bit).
         exact: bool,
     },
@@ -79,10 +79,11 @@ pub(super) enum StepPlan {
 /// `ccmj_euler_step`).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct StepOptions {
-    /// While every contact touches this geom (a floor only a block rests
-    /// on: the arm touches nothing), solve the constraints with this solver
-    /// instead of the model's.
-    pub resting: Option<(GeomId, super::Solver)>,
+    /// While every contact touches one of these geoms (the first and how
+    /// many consecutive ones: a floor only a block rests on, the ring a cube
+    /// rests on, while the arm touches nothing), solve the constraints with
+    /// this solver instead of the model's.
+    pub resting: Option<(GeomId, usize, super::Solver)>,
     /// Fold the joint damping into the mass matrix also where the scene has
     /// contacts (where it has none the step always folds: it is mj_step
     /// exactly there). The constraint solver then sees the arm as Euler
@@ -109,7 +110,7 @@ unsafe impl Sync for Model {}
 impl Drop for Model {
     fn drop(&mut self) {
         if let StepPlan::Written {
-            free: Some((twin, _)),
+            free: Some((twin, _, _)),
             ..
         } = &self.step
         {
@@ -255,17 +256,18 @@ impl Model {
                 "step options need Euler without activations, sensors or callbacks".into(),
             ));
         }
-        if let Some((geom, _)) = opts.resting {
-            if geom.index() >= self.ngeom() {
+        if let Some((geom, count, _)) = opts.resting {
+            if count == 0 || geom.index() + count > self.ngeom() {
                 return Err(MjError::Invalid(format!(
-                    "resting geom {} of {} geoms",
+                    "resting geoms {}..{} of {} geoms",
                     geom.index(),
+                    geom.index() + count,
                     self.ngeom()
                 )));
             }
         }
         let free = match opts.resting {
-            Some((geom, solver)) => {
+            Some((geom, count, solver)) => {
                 let mut out: *mut ffi::mjModel = std::ptr::null_mut();
                 // SAFETY: valid model; out is written by the shim.
                 let rc =
@@ -277,7 +279,7 @@ impl Model {
                             call: "mj_copyModel",
                             message: super::last_error_message(),
                         })?;
-                Some((twin, geom))
+                Some((twin, geom, count))
             }
             None => None,
         };
@@ -292,7 +294,7 @@ impl Model {
         };
         let old = std::mem::replace(&mut self.step, new);
         if let StepPlan::Written {
-            free: Some((twin, _)),
+            free: Some((twin, _, _)),
             ..
         } = old
         {

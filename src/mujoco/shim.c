@@ -154,11 +154,17 @@ int ccmj_folded_euler_eligible(const mjModel* m) {
     }                                                \
   } while (0)
 
-// Every contact is a resting one: it touches geom `resting` (the floor,
-// which only the block touches).
-static int ccmj_only_resting_contacts(const mjData* d, int resting) {
+// Every contact is a resting one: it touches one of the `count` geoms from
+// `resting` on (the floor, which only the block touches; the palm's ring,
+// which only the cube touches).
+static int ccmj_is_resting(int geom, int resting, int count) {
+  return geom >= resting && geom < resting + count;
+}
+static int ccmj_only_resting_contacts(const mjData* d, int resting, int count) {
   for (int i = 0; i < d->ncon; i++)
-    if (d->contact[i].geom1 != resting && d->contact[i].geom2 != resting) return 0;
+    if (!ccmj_is_resting(d->contact[i].geom1, resting, count) &&
+        !ccmj_is_resting(d->contact[i].geom2, resting, count))
+      return 0;
   return 1;
 }
 
@@ -175,14 +181,14 @@ static int ccmj_only_resting_contacts(const mjData* d, int resting) {
 //   undamped mass at qpos0): the implicit damping applied to the soft
 //   contact law too, where mj_step solves the contacts for M and damps the
 //   result afterwards (the Rust side's StepOptions::fold_contacts).
-// - free_m (may be NULL): while every contact is a resting one on geom
-//   `resting`, the constraints are solved with free_m, the same model with
+// - free_m (may be NULL): while every contact is a resting one on the
+//   geoms `resting`..`resting + resting_count`, the constraints are solved with free_m, the same model with
 //   another solver (PGS: the block's resting contacts alone converge in a
 //   few sweeps, where Newton factorizes the whole nv x nv Hessian). Both
 //   solve the same problem to the model's tolerance.
 // qM and qacc afterwards hold what this step used.
-static void ccmj_euler_step(const mjModel* m, const mjModel* free_m, int resting, int fold,
-                            mjData* d) {
+static void ccmj_euler_step(const mjModel* m, const mjModel* free_m, int resting,
+                            int resting_count, int fold, mjData* d) {
   const mjtNum h = m->opt.timestep;
   CCMJ_TM_START(t_step);
   mj_checkPos(m, d);
@@ -208,7 +214,7 @@ static void ccmj_euler_step(const mjModel* m, const mjModel* free_m, int resting
   mj_makeConstraint(m, d);
   mj_transmission(m, d);
   CCMJ_TM_END(t, mjTIMER_POS_MAKE);
-  const mjModel* solver_m = (free_m && ccmj_only_resting_contacts(d, resting)) ? free_m : m;
+  const mjModel* solver_m = (free_m && ccmj_only_resting_contacts(d, resting, resting_count)) ? free_m : m;
   t = mjcb_time ? mjcb_time() : 0;
   mj_projectConstraint(solver_m, d);
   CCMJ_TM_END(t, mjTIMER_POS_PROJECT);
@@ -229,9 +235,10 @@ static void ccmj_euler_step(const mjModel* m, const mjModel* free_m, int resting
   CCMJ_TM_END(t_step, mjTIMER_STEP);
 }
 
-int ccmj_euler_step_n(const mjModel* m, const mjModel* free_m, int resting, int fold, mjData* d,
-                      int n) {
-  CCMJ_GUARDED(for (int i = 0; i < n; i++) ccmj_euler_step(m, free_m, resting, fold, d));
+int ccmj_euler_step_n(const mjModel* m, const mjModel* free_m, int resting, int resting_count,
+                      int fold, mjData* d, int n) {
+  CCMJ_GUARDED(for (int i = 0; i < n; i++)
+                   ccmj_euler_step(m, free_m, resting, resting_count, fold, d));
 }
 
 int ccmj_copy_model_with_solver(const mjModel* m, int solver, mjModel** out) {

@@ -35,9 +35,9 @@ int ccmj_euler_step_eligible(const mjModel* m);
 int ccmj_folded_euler_eligible(const mjModel* m);
 // n Euler steps as mj_step takes them, optionally with the damping folded
 // into M (fold; mj_step exactly only where nothing can touch) and another solver (free_m's) while every contact touches
-// geom `resting`; see shim.c.
-int ccmj_euler_step_n(const mjModel* m, const mjModel* free_m, int resting, int fold, mjData* d,
-                      int n);
+// geoms `resting`..`resting + resting_count`; see shim.c.
+int ccmj_euler_step_n(const mjModel* m, const mjModel* free_m, int resting, int resting_count,
+                      int fold, mjData* d, int n);
 // A copy of m with opt.solver set to `solver` (mjtSolver).
 int ccmj_copy_model_with_solver(const mjModel* m, int solver, mjModel** out);
 int ccmj_reset_data(const mjModel* m, mjData* d);
