@@ -80,7 +80,7 @@ use crate::mujoco::Integrator;
 use crate::mujoco::{Jacobian, Solver};
 use crate::task::TaskKind;
 use outcome::{Outcome, OutcomeReport};
-use paths::{errors_mm, random_actions, run_path, PUSHES};
+use paths::{errors_mm, random_actions, run_path, scripted};
 use serde::Serialize;
 use std::sync::Arc;
 
@@ -94,6 +94,11 @@ pub const MAX_ERROR_MM: f64 = 0.5;
 pub const BLOCK_MAX_RMS_MM: f64 = 1.0;
 /// Tolerance on the block's largest error, mm (a fifth of the success radius).
 pub const BLOCK_MAX_ERROR_MM: f64 = 2.0;
+/// Tolerance on the hand's cube yaw, RMS, degrees: at the cube's corner
+/// (35 mm out) 1 degree is 0.6 mm, the scale of the block's bounds.
+pub const YAW_MAX_RMS_DEG: f64 = 1.0;
+/// Tolerance on the hand's cube yaw, largest error, degrees.
+pub const YAW_MAX_ERROR_DEG: f64 = 2.0;
 /// The block is compared until the reference block has tipped this far, rad.
 pub const BLOCK_TIP_RAD: f64 = std::f64::consts::FRAC_PI_4;
 /// Random-action episodes the arm is judged on.
@@ -140,6 +145,18 @@ pub struct FidelityReport {
     /// Pushing: the smallest distance the reference block travelled within
     /// the compared steps of a push, mm (the scale of the block errors).
     pub block_travel_mm: Option<f64>,
+    /// The hand: RMS error of the cube's unwrapped yaw over the grasps'
+    /// compared steps, degrees (worst grasp; the block fields hold the
+    /// cube's centre).
+    pub yaw_rms_deg: Option<f64>,
+    /// The hand: largest error of the cube's yaw, degrees.
+    pub yaw_max_deg: Option<f64>,
+    /// The hand: the action steps of each judged random episode before its
+    /// reference cube first moved (the fingers are judged on those).
+    pub free_steps: Vec<usize>,
+    /// The hand: the smallest turn the reference cube made within a
+    /// grasp's compared steps, degrees (the scale of the yaw errors).
+    pub yaw_travel_deg: Option<f64>,
     /// Reaching around the obstacle: how the episodes' discrete outcomes
     /// compare with the reference's, and the reference's own floor.
     pub outcome: Option<OutcomeReport>,
@@ -177,8 +194,10 @@ fn reference_config(config: &Config) -> Config {
 /// A reference push: its actions, the block path and how many steps of it
 /// are compared (until the block tips).
 struct PushRef {
-    actions: Vec<[f32; 4]>,
-    block: Vec<[f64; 2]>,
+    actions: Vec<Vec<f32>>,
+    block: Vec<[f64; 3]>,
+    /// The hand: the cube's unwrapped yaw, rad.
+    yaw_rad: Vec<f64>,
     window: usize,
 }
 
@@ -189,8 +208,8 @@ struct Episode {
     label: String,
     /// The random-action seed; None for a scripted sweep.
     seed: Option<u64>,
-    actions: Vec<[f32; 4]>,
-    backbone: Vec<[f64; 2]>,
+    actions: Vec<Vec<f32>>,
+    backbone: Vec<[f64; 3]>,
     outcome: Option<Outcome>,
 }
 
@@ -214,6 +233,9 @@ pub struct Reference {
     episodes: Vec<Episode>,
     pushes: Vec<PushRef>,
     floor: Option<Floor>,
+    /// The hand: the action steps of each random episode before the cube
+    /// first moves (what the arm is judged on).
+    free_steps: Vec<usize>,
 }
 
 impl Reference {
@@ -239,7 +261,10 @@ impl Reference {
         outcomes: bool,
     ) -> Result<Self> {
         let steps = config.env.episode_steps;
+        // Tasks whose object the arm moves: random seeds that touch it are
+        // skipped, the scripted episodes judge the contact by the object.
         let pushing = config.task == TaskKind::BlockPush;
+        let scripted_object = pushing || config.task == TaskKind::InHandManipulation;
         let classify = outcomes && config.task == TaskKind::PlanarReachObstacle;
         let mut r = Reference {
             config: config.clone(),
@@ -250,6 +275,7 @@ impl Reference {
             episodes: Vec::new(),
             pushes: Vec::new(),
             floor: None,
+            free_steps: Vec::new(),
         };
         let (tries, wanted) = if pushing {
             (seeds * SEED_TRIES, seeds)
@@ -265,18 +291,29 @@ impl Reference {
             if r.seeds.len() == wanted {
                 break;
             }
-            let actions = random_actions(seed, steps);
+            let actions = random_actions(seed, steps, model.act_dim());
             let path = run_path(model, &actions, pushing)?;
             if pushing && path.block_moved() {
                 r.skipped.push(seed);
                 continue;
             }
             r.seeds.push(seed);
+            let touch = path.first_touch_step();
+            let mut backbone = path.backbone;
+            if config.task == TaskKind::InHandManipulation {
+                // The fingers touch the cube in every random episode; the
+                // arm is judged until the cube first moves (after that the
+                // paths part chaotically), the contact by the grasps.
+                let per_step = backbone.len() / steps.max(1);
+                let free = touch.unwrap_or(steps);
+                backbone.truncate(free * per_step);
+                r.free_steps.push(free);
+            }
             r.episodes.push(Episode {
                 label: format!("seed {seed}"),
                 seed: Some(seed),
                 actions,
-                backbone: path.backbone,
+                backbone,
                 outcome: path.outcome,
             });
         }
@@ -287,7 +324,7 @@ impl Reference {
             )));
         }
         if config.task == TaskKind::PlanarReachObstacle {
-            for (k, push) in PUSHES.into_iter().enumerate() {
+            for (k, push) in scripted(config.task).into_iter().enumerate() {
                 let actions = vec![push; steps];
                 let path = run_path(model, &actions, false)?;
                 r.episodes.push(Episode {
@@ -302,8 +339,8 @@ impl Reference {
         if classify {
             r.floor = Some(r.floor(model, first_seed)?);
         }
-        if pushing {
-            for push in PUSHES {
+        if scripted_object {
+            for push in scripted(config.task) {
                 let actions = vec![push; steps];
                 let path = run_path(model, &actions, false)?;
                 let window = path
@@ -314,6 +351,7 @@ impl Reference {
                 r.pushes.push(PushRef {
                     actions,
                     block: path.block,
+                    yaw_rad: path.yaw_rad,
                     window,
                 });
             }
@@ -431,6 +469,8 @@ impl Reference {
             max = max.max(m);
         }
         let (mut block_rms, mut block_max, mut travel) = (None, None, None);
+        let (mut yaw_rms, mut yaw_max, mut yaw_travel) = (None, None, None);
+        let worst = |acc: &mut Option<f64>, x: f64| *acc = Some(acc.map_or(x, |a: f64| a.max(x)));
         for push in &self.pushes {
             let run = run_path(model, &push.actions, false)?;
             diverged |= run.diverged;
@@ -443,11 +483,27 @@ impl Reference {
                 _ => 0.0,
             };
             travel = Some(travel.map_or(moved, |x: f64| x.min(moved)));
+            if !push.yaw_rad.is_empty() {
+                let w = w.min(push.yaw_rad.len()).min(run.yaw_rad.len());
+                let deg: Vec<[f64; 1]> =
+                    push.yaw_rad[..w].iter().map(|y| [y.to_degrees()]).collect();
+                let run_deg: Vec<[f64; 1]> =
+                    run.yaw_rad[..w].iter().map(|y| [y.to_degrees()]).collect();
+                // errors_mm scales by 1000: undo it for degrees.
+                let (r, m) = errors_mm(&run_deg, &deg);
+                worst(&mut yaw_rms, r / 1e3);
+                worst(&mut yaw_max, m / 1e3);
+                let turned = push.yaw_rad[..w].iter().fold(0.0f64, |a, y| a.max(y.abs()));
+                let turned = turned.to_degrees();
+                yaw_travel = Some(yaw_travel.map_or(turned, |x: f64| x.min(turned)));
+            }
         }
         let arm_ok = rms <= MAX_RMS_MM && max <= MAX_ERROR_MM;
         let block_ok = block_rms.is_none_or(|r| r <= BLOCK_MAX_RMS_MM)
             && block_max.is_none_or(|m| m <= BLOCK_MAX_ERROR_MM);
         let outcome_ok = outcome.as_ref().is_none_or(OutcomeReport::within_floor);
+        let yaw_ok = yaw_rms.is_none_or(|r| r <= YAW_MAX_RMS_DEG)
+            && yaw_max.is_none_or(|m| m <= YAW_MAX_ERROR_DEG);
         let physics = model.config.physics_for(model.segments);
         Ok(FidelityReport {
             task: self.config.task.name().into(),
@@ -461,9 +517,13 @@ impl Reference {
             block_rms_mm: block_rms,
             block_max_mm: block_max,
             block_travel_mm: travel,
+            yaw_rms_deg: yaw_rms,
+            yaw_max_deg: yaw_max,
+            yaw_travel_deg: yaw_travel,
+            free_steps: self.free_steps.clone(),
             outcome,
             diverged,
-            faithful: !diverged && arm_ok && block_ok && outcome_ok,
+            faithful: !diverged && arm_ok && block_ok && outcome_ok && yaw_ok,
         })
     }
 }

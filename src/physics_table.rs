@@ -126,13 +126,24 @@ const OBSTACLE_TABLE: [(usize, f64); 6] = [
     (20, PUSH_DT_S),
 ];
 /// In-hand manipulation: (N, step in s), Euler everywhere, the damping
-/// folded into the contact solve (SoMoGym steps PyBullet at 0.4 ms).
-/// PROVISIONAL until `fidelity --task in_hand_manipulation` certifies it.
+/// folded into the contact solve: 10/3 ms, three steps per action
+/// (SoMoGym steps PyBullet at 0.4 ms, 25 per action). The fingers are
+/// judged on the random episodes until the cube first moves (12-23 steps
+/// on seeds 0-2), the contact by the cube's centre and yaw under the two
+/// scripted grasps (closing; closing and twisting, which turns the cube
+/// ~75 degrees). Worst over them (fingers RMS / max mm, cube RMS / max mm,
+/// yaw RMS / max deg): N=1 0.054 / 0.321, 0.439 / 0.494, 0.308 / 0.715;
+/// N=2 0.066 / 0.371, 0.017 / 0.051, 0.142 / 0.248; N=5 0.068 / 0.382,
+/// 0.038 / 0.147, 0.127 / 0.210; N=10 0.069 / 0.384, 0.035 / 0.140,
+/// 0.107 / 0.209; N=20 0.069 / 0.384, 0.035 / 0.143, 0.109 / 0.214; seeds
+/// 20-22 at N=5 and 10: fingers max 0.281 / 0.280 mm. 5 ms fails (fingers
+/// max 0.565 mm at N=5). `fidelity --task in_hand_manipulation --segments
+/// N --dt S`.
 const IN_HAND_TABLE: [(usize, f64); 6] = [
-    (1, 0.001),
-    (2, 0.001),
-    (5, 0.001),
-    (10, 0.001),
-    (15, 0.001),
-    (20, 0.001),
+    (1, PUSH_DT_S),
+    (2, PUSH_DT_S),
+    (5, PUSH_DT_S),
+    (10, PUSH_DT_S),
+    (15, PUSH_DT_S),
+    (20, PUSH_DT_S),
 ];

@@ -24,7 +24,7 @@ use complexity_curriculum::task::TaskKind;
 fn every_default_setting_is_faithful_at_n_2_10_20() {
     // The obstacle's judge sets apart episodes whose outcome (which side
     // of the obstacle) differs from the reference's (`fidelity::outcome`).
-    for task in TaskKind::PLANAR {
+    for task in TaskKind::ALL {
         let config = Config::default_for(task);
         for n in [2, 10, 20] {
             let r = measure_default(&config, n, DEFAULT_SEEDS).unwrap();
@@ -37,7 +37,7 @@ fn every_default_setting_is_faithful_at_n_2_10_20() {
 
 #[test]
 fn the_table_divides_the_action_time_and_uses_the_next_larger_entry() {
-    for task in TaskKind::PLANAR {
+    for task in TaskKind::ALL {
         let config = Config::default_for(task);
         for n in 1..=complexity_curriculum::arm::MAX_SEGMENTS {
             let p = default_physics(task, n);
@@ -169,7 +169,8 @@ fn task_list() -> Vec<TaskKind> {
         Ok("planar_reach") => vec![TaskKind::PlanarReach],
         Ok("block_push") => vec![TaskKind::BlockPush],
         Ok("planar_reach_obstacle") => vec![TaskKind::PlanarReachObstacle],
-        _ => TaskKind::PLANAR.to_vec(),
+        Ok("in_hand_manipulation") => vec![TaskKind::InHandManipulation],
+        _ => TaskKind::ALL.to_vec(),
     }
 }
 

@@ -18,7 +18,7 @@ fn committed(task: TaskKind, n: usize) -> String {
 
 #[test]
 fn committed_scenes_match_the_generator() {
-    for task in TaskKind::PLANAR {
+    for task in TaskKind::ALL {
         let config = Config::default_for(task);
         for n in COMMITTED_SEGMENTS {
             let fresh = scene_xml(&config, n).unwrap();
@@ -87,7 +87,11 @@ fn scenes_with_a_skin_collide_only_through_their_pairs_in_any_mujoco() {
     // MuJoCo 3.0 removed `collision="predefined"` (today's MuJoCo refuses
     // the file): a scene that collides through pairs says so by giving
     // every geom zero bit masks, and the model skips 2.2's broadphase.
-    for task in [TaskKind::BlockPush, TaskKind::PlanarReachObstacle] {
+    for task in [
+        TaskKind::BlockPush,
+        TaskKind::PlanarReachObstacle,
+        TaskKind::InHandManipulation,
+    ] {
         for n in COMMITTED_SEGMENTS {
             let xml = committed(task, n);
             assert!(!xml.contains("collision="), "{task} N={n}");
@@ -110,4 +114,28 @@ fn scenes_with_a_skin_collide_only_through_their_pairs_in_any_mujoco() {
     )
     .unwrap();
     assert_eq!(dynamic.collision_mode(), 0);
+}
+
+#[test]
+fn every_committed_hand_scene_loads_with_its_named_objects() {
+    for n in COMMITTED_SEGMENTS {
+        let model = Model::from_xml(&committed(TaskKind::InHandManipulation, n)).unwrap();
+        // Four fingers, each with a bend and a side hinge per segment.
+        assert_eq!(model.hinge_joints().len(), 4 * 2 * n, "N={n}");
+        assert_eq!(model.nu(), 8, "N={n}");
+        for i in 0..4 {
+            for motor in [format!("f{i}_act0"), format!("f{i}_act0_side")] {
+                model.actuator(&motor).unwrap();
+                model.tendon(&motor).unwrap();
+            }
+            model.site(&format!("f{i}_tip")).unwrap();
+            model.body(&format!("f{i}_base")).unwrap();
+            model.geom(&format!("f{i}_fingertip")).unwrap();
+            model.geom(&format!("f{i}_skin31")).unwrap();
+            assert!(model.geom(&format!("f{i}_skin32")).is_err());
+        }
+        model.joint("cube").unwrap();
+        model.geom("palm").unwrap();
+        assert!(model.site("target").is_err());
+    }
 }

@@ -208,6 +208,16 @@ pub fn summary_line(r: &FidelityReport) -> String {
             )
         })
         .unwrap_or_default();
+    let yaw = r
+        .yaw_rms_deg
+        .map(|y| {
+            format!(
+                "; cube yaw RMS {y:.3} deg, max {:.3} deg, turn {:.1} deg",
+                r.yaw_max_deg.unwrap_or(0.0),
+                r.yaw_travel_deg.unwrap_or(0.0)
+            )
+        })
+        .unwrap_or_default();
     let outcome = r
         .outcome
         .as_ref()
@@ -226,7 +236,7 @@ pub fn summary_line(r: &FidelityReport) -> String {
         })
         .unwrap_or_default();
     format!(
-        "{} N={} dt {} s {}: backbone RMS {:.4} mm, max {:.4} mm{block}{outcome}{} -> {}",
+        "{} N={} dt {} s {}: backbone RMS {:.4} mm, max {:.4} mm{block}{yaw}{outcome}{} -> {}",
         r.task,
         r.segments,
         r.physics_dt_s,

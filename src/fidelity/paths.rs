@@ -14,16 +14,19 @@ use rand_chacha::ChaCha8Rng;
 use std::sync::Arc;
 
 /// The random, rate-limited test episode: a new uniform command every
-/// 0.1 s, applied through the task's torque ramp.
-pub(super) fn random_actions(seed: u64, steps: usize) -> Vec<[f32; 4]> {
+/// 0.1 s, applied through the task's torque ramp (`act_dim` per step; the
+/// planar tasks' 4 draw as they always did).
+pub(super) fn random_actions(seed: u64, steps: usize, act_dim: usize) -> Vec<Vec<f32>> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut current = [0.0f32; 4];
+    let mut current = vec![0.0f32; act_dim];
     (0..steps)
         .map(|k| {
             if k % 10 == 0 {
-                current = std::array::from_fn(|_| rng.gen_range(-1.0..=1.0));
+                current
+                    .iter_mut()
+                    .for_each(|c| *c = rng.gen_range(-1.0..=1.0));
             }
-            current
+            current.clone()
         })
         .collect()
 }
@@ -34,23 +37,51 @@ pub(super) fn random_actions(seed: u64, steps: usize) -> Vec<[f32; 4]> {
 /// actuator alone (contact with a straight arm).
 pub(super) const PUSHES: [[f32; 4]; 2] = [[1.0, 1.0, 0.6, 0.2], [1.0, 0.0, 0.0, 0.0]];
 
+/// The hand's scripted grasps (per finger bend, side): all four fingers
+/// closing on the cube, and closing while every side axis pushes the same
+/// way round, which turns it.
+pub(super) const GRASPS: [[f32; 8]; 2] = [
+    [-0.6, 0.0, -0.6, 0.0, -0.6, 0.0, -0.6, 0.0],
+    [-0.6, 0.8, -0.6, 0.8, -0.6, 0.8, -0.6, 0.8],
+];
+
+/// The scripted contact episodes of a task, one action held throughout:
+/// the pushes (pushing, the obstacle) or the grasps (the hand).
+pub(super) fn scripted(task: TaskKind) -> Vec<Vec<f32>> {
+    match task {
+        TaskKind::InHandManipulation => GRASPS.iter().map(|g| g.to_vec()).collect(),
+        _ => PUSHES.iter().map(|p| p.to_vec()).collect(),
+    }
+}
+
 /// What one episode recorded.
 pub(super) struct Path {
-    pub(super) backbone: Vec<[f64; 2]>,
-    pub(super) block: Vec<[f64; 2]>,
+    /// Every backbone point after every action step, m (planar points at
+    /// z = 0 of their plane; the hand's 40 in world coordinates).
+    pub(super) backbone: Vec<[f64; 3]>,
+    /// The block's (plane, z = 0) or the cube's (world) centre, m.
+    pub(super) block: Vec<[f64; 3]>,
+    /// The block's tilt from upright (pushing), rad.
     pub(super) tilt_rad: Vec<f64>,
+    /// The cube's unwrapped yaw (the hand), rad.
+    pub(super) yaw_rad: Vec<f64>,
     /// Around the obstacle: the episode's outcome.
     pub(super) outcome: Option<Outcome>,
     pub(super) diverged: bool,
 }
 
 impl Path {
+    /// The first action step after which the block (or cube) has moved
+    /// from its start: where the arm touched it.
+    pub(super) fn first_touch_step(&self) -> Option<usize> {
+        let b0 = self.block.first()?;
+        self.block.iter().position(|b| distance_m(b, b0) > TOUCH_M)
+    }
+
     pub(super) fn block_moved(&self) -> bool {
-        self.block.first().is_some_and(|b0| {
-            self.block
-                .iter()
-                .any(|b| (b[0] - b0[0]).hypot(b[1] - b0[1]) > TOUCH_M)
-        })
+        self.block
+            .first()
+            .is_some_and(|b0| self.block.iter().any(|b| distance_m(b, b0) > TOUCH_M))
     }
 }
 
@@ -71,21 +102,37 @@ pub(super) fn run_path<A: AsRef<[f32]>>(
         )),
         _ => None,
     };
-    let block_range = model.task.layout().range("block_pos_m");
-    let block_qpos = match block_range {
-        Some(_) => Some(model.model.jnt_qposadr(model.model.joint("block")?)),
+    let layout = model.task.layout();
+    let (block_range, block_joint) = match layout.range("block_pos_m") {
+        Some(r) => (Some(r), Some("block")),
+        None => (
+            layout.range("cube_pos_m"),
+            layout.range("cube_pos_m").map(|_| "cube"),
+        ),
+    };
+    let yaw_range = layout.range("cube_yaw_unwrapped_rad");
+    let block_qpos = match block_joint {
+        Some(name) => Some(model.model.jnt_qposadr(model.model.joint(name)?)),
         None => None,
+    };
+    // A plane point lifted into 3D (its z stays 0), or a world point.
+    let point = |obs: &[f32], r: &std::ops::Range<usize>| -> [f64; 3] {
+        let z = if r.len() == 3 {
+            f64::from(obs[r.start + 2])
+        } else {
+            0.0
+        };
+        [f64::from(obs[r.start]), f64::from(obs[r.start + 1]), z]
     };
     let mut path = Path {
         backbone: Vec::with_capacity(actions.len() * 20),
         block: Vec::new(),
         tilt_rad: Vec::new(),
+        yaw_rad: Vec::new(),
         outcome: None,
         diverged: false,
     };
-    let start = block_range
-        .as_ref()
-        .map(|r| [f64::from(obs[r.start]), f64::from(obs[r.start + 1])]);
+    let start = block_range.as_ref().map(|r| point(&obs, r));
     for a in actions {
         let info = env.step_held_watched(a.as_ref(), &mut obs, |d| {
             if let Some(t) = tracker.as_mut() {
@@ -96,18 +143,23 @@ pub(super) fn run_path<A: AsRef<[f32]>>(
             env.reset(&mut obs)?;
         }
         path.diverged |= info.diverged;
-        path.backbone.extend_from_slice(env.backbone_pos_m());
+        path.backbone
+            .extend(env.backbone_pos_m().iter().map(|p| [p[0], p[1], 0.0]));
+        path.backbone.extend_from_slice(env.points_m());
         if let Some(t) = tracker.as_mut() {
             t.end_step(env.backbone_pos_m());
         }
+        if let Some(r) = &yaw_range {
+            path.yaw_rad.push(f64::from(obs[r.start]));
+        }
         if let (Some(r), Some(q)) = (&block_range, block_qpos) {
-            let b = [f64::from(obs[r.start]), f64::from(obs[r.start + 1])];
+            let b = point(&obs, r);
             path.block.push(b);
             let quat = &env.data().qpos()[q + 3..q + 7];
             // Angle between the block's z axis and the world's.
             let cos = 1.0 - 2.0 * (quat[1] * quat[1] + quat[2] * quat[2]);
             path.tilt_rad.push(cos.clamp(-1.0, 1.0).acos());
-            if stop_on_touch && start.is_some_and(|s| (b[0] - s[0]).hypot(b[1] - s[1]) > TOUCH_M) {
+            if stop_on_touch && start.is_some_and(|s| distance_m(&b, &s) > TOUCH_M) {
                 break;
             }
         }
@@ -117,12 +169,21 @@ pub(super) fn run_path<A: AsRef<[f32]>>(
     Ok(path)
 }
 
+/// Distance of two points, m.
+fn distance_m<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
 /// RMS and max distance between two point sequences, mm.
-pub(super) fn errors_mm(a: &[[f64; 2]], b: &[[f64; 2]]) -> (f64, f64) {
+pub(super) fn errors_mm<const D: usize>(a: &[[f64; D]], b: &[[f64; D]]) -> (f64, f64) {
     let d: Vec<f64> = a
         .iter()
         .zip(b)
-        .map(|(p, q)| (p[0] - q[0]).hypot(p[1] - q[1]) * 1e3)
+        .map(|(p, q)| distance_m(p, q) * 1e3)
         .collect();
     let rms = (d.iter().map(|x| x * x).sum::<f64>() / d.len().max(1) as f64).sqrt();
     (rms, d.iter().cloned().fold(0.0, f64::max))

@@ -43,6 +43,10 @@ fn diverged_report(reference: &Reference, dt_s: f64, integrator: Integrator) -> 
         block_rms_mm: None,
         block_max_mm: None,
         block_travel_mm: None,
+        yaw_rms_deg: None,
+        yaw_max_deg: None,
+        yaw_travel_deg: None,
+        free_steps: Vec::new(),
         outcome: None,
         diverged: true,
         faithful: false,
@@ -164,7 +168,9 @@ pub fn check_divergence(
     let (mut env_steps, mut divergences) = (0, 0);
     for _ in 0..episodes {
         loop {
-            let action: [f32; 4] = std::array::from_fn(|_| rng.gen_range(-1.0..=1.0));
+            let action: Vec<f32> = (0..model.act_dim())
+                .map(|_| rng.gen_range(-1.0..=1.0))
+                .collect();
             let info = env.step(&action, &mut obs, &mut fin)?;
             env_steps += 1;
             if info.diverged {
