@@ -67,6 +67,7 @@ impl LiveView {
             block: None,
             obstacle: None,
             floor: model.model.body("block").is_ok(),
+            hand: None,
         };
         LiveView {
             rec: Recording {

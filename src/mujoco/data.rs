@@ -335,6 +335,13 @@ impl Data {
         let m = &all[9 * geom.0..9 * geom.0 + 9];
         [m[2], m[5], m[8]]
     }
+    /// World orientation of a geom as its row-major rotation matrix (local
+    /// to world), after `forward` or `step`: MuJoCo keeps no geom
+    /// quaternion.
+    pub fn geom_xmat(&self, geom: GeomId) -> [f64; 9] {
+        let all = raw_slice(self.raw().geom_xmat, 9 * self.model.ngeom());
+        std::array::from_fn(|k| all[9 * geom.0 + k])
+    }
     /// World position of a site.
     pub fn site_xpos(&self, site: SiteId) -> [f64; 3] {
         let all = raw_slice(self.raw().site_xpos, 3 * self.model.nsite());

@@ -2,11 +2,13 @@
 //! Foxglove: what `export` writes and `render --run` draws. Never on the
 //! training hot path.
 
+use super::hand_capture::{hand_frame, hand_state};
 use super::{BlockPose, McapRecorder, ObstaclePose, RecordSummary, SceneFrame, StateRecord};
 use crate::config::Config;
 use crate::env::{Env, EnvModel};
 use crate::error::Result;
 use crate::ppo::Learner;
+use crate::task::TaskKind;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::path::Path;
@@ -20,11 +22,25 @@ pub enum Actor<'a> {
 }
 
 /// The scene as Foxglove draws it: arm polyline, tip, target, block or
-/// obstacle. Runs
-/// `mj_forward` first so body positions match the observation.
+/// obstacle; on in_hand_manipulation the hand (fingers, bases, palm, cube)
+/// instead. Runs `mj_forward` first so body positions match the
+/// observation.
 pub fn scene_frame(env: &mut Env) -> Result<SceneFrame> {
     env.sync_derived()?;
     let m = env.env_model().clone();
+    if m.task_kind() == TaskKind::InHandManipulation {
+        return Ok(SceneFrame {
+            time_s: env.data().time_s(),
+            arm_points_m: Vec::new(),
+            arm_radius_m: m.config.arm.radius_m,
+            tip_m: [0.0; 3],
+            target_m: [0.0; 3],
+            block: None,
+            obstacle: None,
+            floor: false,
+            hand: Some(hand_frame(env)?),
+        });
+    }
     let data = env.data();
     let mut arm_points_m = Vec::with_capacity(m.arm_bodies.len() + 2);
     arm_points_m.push(data.body_xpos(m.base_body));
@@ -58,13 +74,16 @@ pub fn scene_frame(env: &mut Env) -> Result<SceneFrame> {
         floor: block.is_some(),
         block,
         obstacle,
+        hand: None,
     })
 }
 
 /// The numbers of one recorded step of `env` (episode `episode`, step
 /// `step` of it): the observation split by the task's named fields, the
 /// action (clipped), the command the env held (with its action noise), the
-/// applied torques, reward and success.
+/// applied torques, reward and success; on in_hand_manipulation also the
+/// cube's pose and the fingers' points (call after
+/// [`scene_frame`], which brings the body poses up to date).
 pub fn state_record(
     env: &Env,
     episode: usize,
@@ -95,6 +114,11 @@ pub fn state_record(
         applied_torque_n_m: env.applied_torque_n_m().to_vec(),
         reward,
         success,
+        hand: if m.task_kind() == TaskKind::InHandManipulation {
+            hand_state(env)
+        } else {
+            None
+        },
     }
 }
 

@@ -2,6 +2,7 @@
 //! grid, all in the same window, so the motion reads at a glance.
 
 use super::action_bars::{draw_action_bars, draw_legend, ActionBars, PANEL_BARS_PX};
+use super::hand_render::draw_hand_filmstrip;
 use super::render::{
     draw_panel, text, PanelStyle, FILMSTRIP_COLUMNS, FILMSTRIP_ROWS, FILMSTRIP_SIZE_PX,
     FILMSTRIP_TITLE_PX,
@@ -18,6 +19,9 @@ pub(crate) fn draw_filmstrip(
     plane: Plane,
     path: &Path,
 ) -> Result<(), String> {
+    if ep.frames.first().is_some_and(|f| f.hand.is_some()) {
+        return draw_hand_filmstrip(rec, ep, path);
+    }
     let root = BitMapBackend::new(path, FILMSTRIP_SIZE_PX).into_drawing_area();
     root.fill(&WHITE).map_err(text)?;
     let indices = panel_indices(ep.frames.len(), FILMSTRIP_COLUMNS * FILMSTRIP_ROWS);
@@ -71,7 +75,7 @@ pub(crate) fn draw_filmstrip(
 }
 
 /// `m` indices spread evenly over `0..n`, first and last included.
-fn panel_indices(n: usize, m: usize) -> Vec<usize> {
+pub(crate) fn panel_indices(n: usize, m: usize) -> Vec<usize> {
     if n == 0 || m == 0 {
         return Vec::new();
     }

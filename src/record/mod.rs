@@ -11,6 +11,9 @@ mod episodes;
 mod filmstrip;
 pub mod foxglove;
 mod frame;
+mod hand_capture;
+mod hand_render;
+mod hand_scene;
 mod reader;
 mod render;
 mod scene_update;
@@ -20,7 +23,12 @@ mod writer;
 
 pub use action_bars::{ActionBars, FRAME_BARS_PX};
 pub use episodes::{export, random_actor, scene_frame, state_record, Actor};
-pub use frame::{BlockPose, ObstaclePose, SceneFrame, StateRecord};
+pub use frame::{
+    BlockPose, BoxPose, CylinderPose, FingerPiece, FingerPose, HandFrame, HandState, ObstaclePose,
+    SceneFrame, StateRecord,
+};
+pub use hand_render::{HAND_FILMSTRIP_COLUMNS, HAND_FILMSTRIP_ROWS, HAND_VIEW_SPLIT_PX};
+pub use hand_scene::{base_entity, finger_entity, fingertip_entity, CUBE_ENTITY, PALM_ENTITY};
 pub use reader::{read_recording, EpisodeRecording, Recording};
 pub use render::{
     render_frame_rgb, render_recording, RenderOptions, RenderSummary, FILMSTRIP_COLUMNS,

@@ -1,5 +1,6 @@
 //! [`render_recording`]: one episode of a [`Recording`] as PNG frames and
-//! a filmstrip, seen along the normal of the plane of motion.
+//! a filmstrip, seen along the normal of the plane of motion (the hand of
+//! in_hand_manipulation from above and from the side: [`super::hand_render`]).
 //!
 //! Image sizes are fixed so renders of different runs compare side by
 //! side: frames are [`FRAME_SIZE_PX`] (640x640: a 34 px title over the
@@ -11,6 +12,7 @@
 
 use super::action_bars::{draw_action_bars, ActionBars, FRAME_BARS_PX};
 use super::filmstrip::draw_filmstrip;
+use super::hand_render::draw_hand_frame;
 use super::view::{block_outline, fit_window, obstacle_outline, Plane, Window};
 use super::{EpisodeRecording, RecordError, Recording, SceneFrame};
 use plotters::coord::Shift;
@@ -202,6 +204,9 @@ fn draw_frame_on(
     let (area, strip) = below.split_horizontally(width.saturating_sub(FRAME_BARS_PX));
     let bars = ActionBars::frame(root.dim_in_pixel(), FRAME_TITLE_PX, state.action.len());
     draw_action_bars(&strip, &bars, state)?;
+    if frame.hand.is_some() {
+        return draw_hand_frame(&area, ep, index, also_fit);
+    }
     let style = PanelStyle::FRAME;
     let window = fit_window(
         plane,

@@ -8,7 +8,10 @@
 //! Other entities: `tip` (red sphere), `target` (green, translucent
 //! sphere), for pushing `block` (blue cube with its pose) and `floor`
 //! (light grey slab whose top face is z = 0), and for reaching around the
-//! obstacle `obstacle` (grey cylinder along its axis). All live in frame `world`,
+//! obstacle `obstacle` (grey cylinder along its axis). The hand of
+//! in_hand_manipulation has none of these but its own entities
+//! ([`super::hand_scene`]: per finger its pieces, fingertip and base box,
+//! then palm and cube). All live in frame `world`,
 //! have lifetime 0 and `frame_locked` false, and are replaced each step by
 //! id.
 
@@ -16,6 +19,7 @@ use super::foxglove::{
     Color, CubePrimitive, CylinderPrimitive, Duration, Pose, Quaternion, SceneEntity, SceneUpdate,
     SpherePrimitive, Timestamp, Vector3,
 };
+use super::hand_scene::{check_hand, decode_hand, hand_entities};
 use super::{BlockPose, ObstaclePose, RecordError, SceneFrame};
 use nalgebra as na;
 
@@ -65,6 +69,9 @@ pub(crate) fn check_frame(frame: &SceneFrame) -> Result<(), RecordError> {
             "time {} s is not a finite time >= 0",
             frame.time_s
         ));
+    }
+    if let Some(hand) = &frame.hand {
+        return check_hand(hand).map_err(RecordError::InvalidStep);
     }
     if frame.arm_points_m.len() < 2 {
         return bad("the arm polyline needs at least 2 points");
@@ -117,6 +124,12 @@ pub(crate) fn scene_update(frame: &SceneFrame, stamp: Timestamp) -> SceneUpdate 
         texts: Vec::new(),
         models: Vec::new(),
     };
+    if let Some(hand) = &frame.hand {
+        return SceneUpdate {
+            deletions: Vec::new(),
+            entities: hand_entities(hand, entity),
+        };
+    }
     let d = 2.0 * frame.arm_radius_m;
 
     let mut arm = entity(ARM_ENTITY);
@@ -167,6 +180,19 @@ pub(crate) fn scene_update(frame: &SceneFrame, stamp: Timestamp) -> SceneUpdate 
 /// Decodes a `SceneUpdate` we wrote back into a frame (time left at 0; the
 /// reader takes it from `/state`).
 pub(crate) fn decode_scene(update: &SceneUpdate) -> Result<SceneFrame, String> {
+    if let Some(hand) = decode_hand(&update.entities)? {
+        return Ok(SceneFrame {
+            time_s: 0.0,
+            arm_points_m: Vec::new(),
+            arm_radius_m: hand.finger_thickness_m / 2.0,
+            tip_m: [0.0; 3],
+            target_m: [0.0; 3],
+            block: None,
+            obstacle: None,
+            floor: false,
+            hand: Some(hand),
+        });
+    }
     let find = |id: &str| update.entities.iter().find(|e| e.id == id);
     let arm = find(ARM_ENTITY).ok_or("no `arm` entity")?;
     if arm.spheres.len() < 2 {
@@ -226,6 +252,7 @@ pub(crate) fn decode_scene(update: &SceneUpdate) -> Result<SceneFrame, String> {
         block,
         obstacle,
         floor: find(FLOOR_ENTITY).is_some(),
+        hand: None,
     })
 }
 

@@ -7,7 +7,7 @@
 //! the actual field names, so it is built when the first step arrives.
 
 use super::foxglove::Timestamp;
-use super::{RecordError, StateRecord};
+use super::{HandState, RecordError, StateRecord};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 use std::collections::{BTreeMap, BTreeSet};
@@ -35,6 +35,41 @@ pub(crate) struct StateMessage {
     pub applied_torque_n_m: Vec<f64>,
     pub reward: f64,
     pub success: bool,
+    /// in_hand_manipulation only; absent from other tasks' steps and from
+    /// recordings made before it was added.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hand: Option<HandMessage>,
+}
+
+/// The JSON form of a [`HandState`] (`/state.hand`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct HandMessage {
+    pub cube_pos_m: [f64; 3],
+    pub cube_quat_wxyz: [f64; 4],
+    pub cube_yaw_unwrapped_rad: f64,
+    pub finger_points_m: Vec<Vec<[f64; 3]>>,
+}
+
+impl From<&HandState> for HandMessage {
+    fn from(h: &HandState) -> HandMessage {
+        HandMessage {
+            cube_pos_m: h.cube_pos_m,
+            cube_quat_wxyz: h.cube_quat_wxyz,
+            cube_yaw_unwrapped_rad: h.cube_yaw_unwrapped_rad,
+            finger_points_m: h.finger_points_m.clone(),
+        }
+    }
+}
+
+impl From<HandMessage> for HandState {
+    fn from(h: HandMessage) -> HandState {
+        HandState {
+            cube_pos_m: h.cube_pos_m,
+            cube_quat_wxyz: h.cube_quat_wxyz,
+            cube_yaw_unwrapped_rad: h.cube_yaw_unwrapped_rad,
+            finger_points_m: h.finger_points_m,
+        }
+    }
 }
 
 /// Rejects states JSON cannot carry (NaN, duplicate observation names).
@@ -65,6 +100,22 @@ pub(crate) fn check_state(state: &StateRecord) -> Result<(), RecordError> {
     if !state.reward.is_finite() {
         return bad(format!("reward {} is not finite", state.reward));
     }
+    if let Some(h) = &state.hand {
+        let finite = h
+            .cube_pos_m
+            .iter()
+            .chain(&h.cube_quat_wxyz)
+            .all(|v| v.is_finite())
+            && h.cube_yaw_unwrapped_rad.is_finite()
+            && h.finger_points_m
+                .iter()
+                .flatten()
+                .flatten()
+                .all(|v| v.is_finite());
+        if !finite {
+            return bad("hand state (cube pose, yaw or finger points) is not finite".into());
+        }
+    }
     Ok(())
 }
 
@@ -85,6 +136,7 @@ impl StateMessage {
             applied_torque_n_m: state.applied_torque_n_m.clone(),
             reward: state.reward,
             success: state.success,
+            hand: state.hand.as_ref().map(HandMessage::from),
         }
     }
 
@@ -112,6 +164,7 @@ impl StateMessage {
             applied_torque_n_m: self.applied_torque_n_m,
             reward: self.reward,
             success: self.success,
+            hand: self.hand.map(HandState::from),
         };
         Ok((record, self.time_s))
     }
@@ -139,7 +192,7 @@ pub fn state_schema(observation_names: &[String]) -> String {
                 },
                 "description": "File time of the step (episodes are laid end to end)"
             },
-            "task": {"type": "string", "description": "planar_reach, block_push or planar_reach_obstacle"},
+            "task": {"type": "string", "description": "planar_reach, block_push, planar_reach_obstacle or in_hand_manipulation"},
             "segments": described(&count, "Segments per actuator (N)"),
             "episode": described(&count, "Episode index"),
             "step": described(&count, "Step index within the episode"),
@@ -162,7 +215,21 @@ pub fn state_schema(observation_names: &[String]) -> String {
             },
             "applied_torque_n_m": described(&numbers, "Applied actuator torques, N m"),
             "reward": {"type": "number", "description": "Reward of the step"},
-            "success": {"type": "boolean", "description": "Task solved at this step"}
+            "success": {"type": "boolean", "description": "Task solved at this step"},
+            "hand": {
+                "type": "object",
+                "description": "in_hand_manipulation only (absent on the other tasks): the cube's pose as MuJoCo holds it and the fingers' observed points",
+                "properties": {
+                    "cube_pos_m": described(&numbers, "Cube centre (x, y, z), world, m"),
+                    "cube_quat_wxyz": described(&numbers, "Cube orientation as a unit quaternion (w, x, y, z), MuJoCo's order"),
+                    "cube_yaw_unwrapped_rad": {"type": "number", "description": "The cube's turn about world z since the episode's start, unwrapped, rad (what reward and success read)"},
+                    "finger_points_m": {
+                        "type": "array",
+                        "items": {"type": "array", "items": numbers},
+                        "description": "Per finger (0..3), its 10 observed centre-line points at arc fractions 1/10..1, each (x, y, z), world, m"
+                    }
+                }
+            }
         }
     });
     schema.to_string()

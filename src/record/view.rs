@@ -13,6 +13,9 @@ pub(crate) enum Plane {
     Yz,
     /// block_push: world x to the right, world y up; seen from above (+z).
     Xy,
+    /// The hand's side view: world x to the right, world z up; seen from
+    /// -y.
+    Xz,
 }
 
 impl Plane {
@@ -32,6 +35,7 @@ impl Plane {
         match self {
             Plane::Yz => (p[1] * 100.0, p[2] * 100.0),
             Plane::Xy => (p[0] * 100.0, p[1] * 100.0),
+            Plane::Xz => (p[0] * 100.0, p[2] * 100.0),
         }
     }
 
@@ -40,6 +44,7 @@ impl Plane {
         match self {
             Plane::Yz => ("world y (cm)", "world z (cm)"),
             Plane::Xy => ("world x (cm)", "world y (cm)"),
+            Plane::Xz => ("world x (cm)", "world z (cm)"),
         }
     }
 }
@@ -93,6 +98,17 @@ pub(crate) fn fit_window<'a>(
             obstacle_outline(plane, o).into_iter().for_each(&mut add);
         }
     }
+    fit_bounds(lo, hi, plot_px)
+}
+
+/// The centre and scale (cm per pixel) of the smallest window of aspect
+/// `plot_px` holding the box `lo`..`hi` (cm) plus a margin; an empty box
+/// (no points) is the square of 20 cm around the origin.
+pub(crate) fn bounds_scale(
+    mut lo: (f64, f64),
+    mut hi: (f64, f64),
+    plot_px: (u32, u32),
+) -> ((f64, f64), f64) {
     if !(lo.0.is_finite() && hi.0.is_finite()) {
         lo = (-10.0, -10.0);
         hi = (10.0, 10.0);
@@ -104,7 +120,14 @@ pub(crate) fn fit_window<'a>(
     let span_x = span_x + 2.0 * margin(span_x);
     let span_y = span_y + 2.0 * margin(span_y);
     let scale = (span_x / w_px).max(span_y / h_px);
-    let (cx, cy) = ((lo.0 + hi.0) / 2.0, (lo.1 + hi.1) / 2.0);
+    (((lo.0 + hi.0) / 2.0, (lo.1 + hi.1) / 2.0), scale)
+}
+
+/// The window of `plot_px` pixels centred at `centre` (cm) at `scale` cm
+/// per pixel.
+pub(crate) fn window_at(centre: (f64, f64), scale: f64, plot_px: (u32, u32)) -> Window {
+    let (w_px, h_px) = (f64::from(plot_px.0.max(1)), f64::from(plot_px.1.max(1)));
+    let (cx, cy) = centre;
     let (hx, hy) = (scale * w_px / 2.0, scale * h_px / 2.0);
     Window {
         x: cx - hx..cx + hx,
@@ -112,26 +135,42 @@ pub(crate) fn fit_window<'a>(
     }
 }
 
-/// Outline of the block seen in `plane`: convex hull of its projected
-/// corners (a rotated square when it sits flat), in cm.
-pub(crate) fn block_outline(plane: Plane, b: &BlockPose) -> Vec<(f64, f64)> {
-    let [w, x, y, z] = b.quat_wxyz;
-    // A zero quaternion (never written by MuJoCo) is drawn unrotated.
+/// [`bounds_scale`]'s window.
+fn fit_bounds(lo: (f64, f64), hi: (f64, f64), plot_px: (u32, u32)) -> Window {
+    let (centre, scale) = bounds_scale(lo, hi, plot_px);
+    window_at(centre, scale, plot_px)
+}
+
+/// Outline of a box (centre, orientation, half extents) seen in `plane`:
+/// convex hull of its projected corners, in cm.
+pub(crate) fn box_outline(
+    plane: Plane,
+    pos_m: [f64; 3],
+    quat_wxyz: [f64; 4],
+    half_m: [f64; 3],
+) -> Vec<(f64, f64)> {
+    let [w, x, y, z] = quat_wxyz;
     let rot = na::UnitQuaternion::try_new(na::Quaternion::new(w, x, y, z), 0.0)
         .unwrap_or_else(na::UnitQuaternion::identity)
         .to_rotation_matrix();
-    let pos = na::Vector3::from(b.pos_m);
-    let h = b.edge_m / 2.0;
+    let pos = na::Vector3::from(pos_m);
     let mut corners = Vec::with_capacity(8);
-    for sx in [-h, h] {
-        for sy in [-h, h] {
-            for sz in [-h, h] {
+    for sx in [-half_m[0], half_m[0]] {
+        for sy in [-half_m[1], half_m[1]] {
+            for sz in [-half_m[2], half_m[2]] {
                 let world = pos + rot * na::Vector3::new(sx, sy, sz);
                 corners.push(plane.project(world.into()));
             }
         }
     }
     convex_hull(corners)
+}
+
+/// Outline of the block seen in `plane`: convex hull of its projected
+/// corners (a rotated square when it sits flat), in cm.
+pub(crate) fn block_outline(plane: Plane, b: &BlockPose) -> Vec<(f64, f64)> {
+    let h = b.edge_m / 2.0;
+    box_outline(plane, b.pos_m, b.quat_wxyz, [h; 3])
 }
 
 /// Outline of the obstacle seen in `plane`: convex hull of its two end
@@ -263,6 +302,7 @@ mod tests {
             block: None,
             obstacle: None,
             floor: false,
+            hand: None,
         };
         let w = fit_window(Plane::Yz, &[f], (500, 400));
         let sx = (w.x.end - w.x.start) / 500.0;

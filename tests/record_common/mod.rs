@@ -65,6 +65,7 @@ pub fn frame(task: &str, n: usize, episode: usize, step: usize) -> SceneFrame {
             radius_m: 0.01,
         }),
         floor: push,
+        hand: None,
     }
 }
 
@@ -87,6 +88,7 @@ pub fn state(task: &str, n: usize, episode: usize, step: usize) -> StateRecord {
         action,
         reward: -0.1 * step as f64,
         success: step == 9,
+        hand: None,
     }
 }
 
