@@ -160,7 +160,7 @@ fn validator_catches_mistakes() {
 #[test]
 fn state_schema_lists_observation_fields() {
     let names = vec!["tip_m".to_string(), "target_m".to_string()];
-    let schema: Value = serde_json::from_str(&state_schema(&names)).unwrap();
+    let schema: Value = serde_json::from_str(&state_schema(&names, false)).unwrap();
     let obs = &schema["properties"]["observation"]["properties"];
     assert_eq!(obs["tip_m"]["type"], "array");
     assert_eq!(obs["target_m"]["items"]["type"], "number");

@@ -55,8 +55,10 @@ pub struct HandFrame {
 #[derive(Debug, Clone, PartialEq)]
 pub struct FingerPose {
     /// Pieces base to tip (N + 1 of them at N segments: half a segment at
-    /// each end, the hinges at segment midpoints); each piece's `to_m` is the
-    /// next one's `from_m`.
+    /// each end, the hinges at segment midpoints). A piece's `to_m` meets the
+    /// next one's `from_m` only at rest: the hinges turn about lines off the
+    /// centre line (the neutral axis), so a bent finger's centre line opens
+    /// or overlaps by micrometres at each hinge, as the simulated one does.
     pub pieces: Vec<FingerPiece>,
     /// Centre of the fingertip sphere.
     pub fingertip_m: [f64; 3],
@@ -65,7 +67,8 @@ pub struct FingerPose {
 }
 
 impl FingerPose {
-    /// The centre line: every piece's start, then the last one's end.
+    /// The centre line: every piece's start (its body's origin), then the
+    /// last one's end (the finger's tip).
     pub fn centre_line_m(&self) -> Vec<[f64; 3]> {
         let mut line: Vec<[f64; 3]> = self.pieces.iter().map(|p| p.from_m).collect();
         line.extend(self.pieces.last().map(|p| p.to_m));
@@ -73,7 +76,8 @@ impl FingerPose {
     }
 }
 
-/// One rigid piece of a finger, on its centre line.
+/// One rigid piece of a finger, on its centre line: its body's origin and
+/// orientation, its rest length.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FingerPiece {
     /// Start of the piece's centre line (the base end).

@@ -28,23 +28,26 @@ pub(crate) fn hand_frame(env: &Env) -> Result<HandFrame> {
     for (i, segment_bodies) in m.arm_bodies.chunks(joints).enumerate() {
         let prefix = finger_prefix(i);
         let base = model.body(&format!("{prefix}base"))?;
-        let tip = data.site_xpos(model.site(&format!("{prefix}tip"))?);
         let rest = section_at_rest(i);
         let bodies: Vec<_> = std::iter::once(base)
             .chain(segment_bodies.iter().copied())
             .collect();
+        // Piece k runs from its body's origin (on the centre line) along the
+        // body's turned `along` for its rest length: half a segment at each
+        // end, whole ones between the hinges.
+        let mut arc_m = vec![0.0];
+        arc_m.extend(m.disc.joint_arc_m());
+        arc_m.push(m.config.arm.length_m);
         let pieces = bodies
             .iter()
-            .enumerate()
-            .map(|(k, &body)| {
-                let to_m = match bodies.get(k + 1) {
-                    Some(&next) => data.body_xpos(next),
-                    None => tip,
-                };
+            .zip(arc_m.windows(2))
+            .map(|(&body, arc)| {
                 let turned = quat_of(data.body_xquat(body)) * rest;
+                let from = na::Vector3::from(data.body_xpos(body));
+                let to = from + turned * na::Vector3::z() * (arc[1] - arc[0]);
                 FingerPiece {
-                    from_m: data.body_xpos(body),
-                    to_m,
+                    from_m: from.into(),
+                    to_m: to.into(),
                     quat_wxyz: wxyz(&turned),
                 }
             })

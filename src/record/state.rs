@@ -170,8 +170,9 @@ impl StateMessage {
     }
 }
 
-/// JSON Schema text of `/state` for a layout with these observation names.
-pub fn state_schema(observation_names: &[String]) -> String {
+/// JSON Schema text of `/state` for a layout with these observation names;
+/// with `hand` (in_hand_manipulation's steps) it lists the `hand` object.
+pub fn state_schema(observation_names: &[String], hand: bool) -> String {
     let numbers = json!({"type": "array", "items": {"type": "number"}});
     let fields: serde_json::Map<String, serde_json::Value> = observation_names
         .iter()
@@ -215,8 +216,10 @@ pub fn state_schema(observation_names: &[String]) -> String {
             },
             "applied_torque_n_m": described(&numbers, "Applied actuator torques, N m"),
             "reward": {"type": "number", "description": "Reward of the step"},
-            "success": {"type": "boolean", "description": "Task solved at this step"},
-            "hand": {
+            "success": {"type": "boolean", "description": "Task solved at this step"}
+        }
+    });
+    let hand_schema = json!({
                 "type": "object",
                 "description": "in_hand_manipulation only (absent on the other tasks): the cube's pose as MuJoCo holds it and the fingers' observed points",
                 "properties": {
@@ -229,9 +232,13 @@ pub fn state_schema(observation_names: &[String]) -> String {
                         "description": "Per finger (0..3), its 10 observed centre-line points at arc fractions 1/10..1, each (x, y, z), world, m"
                     }
                 }
-            }
-        }
     });
+    let mut schema = schema;
+    if hand {
+        if let Some(props) = schema["properties"].as_object_mut() {
+            props.insert("hand".into(), hand_schema);
+        }
+    }
     schema.to_string()
 }
 

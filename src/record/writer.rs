@@ -52,9 +52,10 @@ pub struct McapRecorder {
     task: String,
     segments: usize,
     scene_channel: u16,
-    /// Channel of `/state` and the observation layout of its schema,
-    /// created at the first step when the names are known.
-    state_channel: Option<(u16, Vec<String>)>,
+    /// Channel of `/state` and the observation layout of its schema (and
+    /// whether it lists the hand), created at the first step when the names
+    /// are known.
+    state_channel: Option<(u16, (Vec<String>, bool))>,
     /// File time at which the current episode's time 0 lies.
     episode_origin_ns: u64,
     /// Whether the current episode has steps yet.
@@ -264,10 +265,11 @@ impl McapRecorder {
     /// later steps must keep that layout.
     fn state_channel_for(&mut self, state: &StateRecord) -> Result<u16, RecordError> {
         let names: Vec<String> = state.observation.iter().map(|(n, _)| n.clone()).collect();
-        if let Some((id, layout)) = &self.state_channel {
-            if *layout != names {
+        let hand = state.hand.is_some();
+        if let Some((id, (layout, layout_hand))) = &self.state_channel {
+            if *layout != names || *layout_hand != hand {
                 return Err(RecordError::InvalidStep(format!(
-                    "observation fields {names:?} differ from the file's {layout:?}"
+                    "observation fields {names:?} (hand: {hand}) differ from the file's {layout:?} (hand: {layout_hand})"
                 )));
             }
             return Ok(*id);
@@ -278,14 +280,14 @@ impl McapRecorder {
             source,
         };
         let w = self.mcap()?;
-        let schema = state_schema(&names);
+        let schema = state_schema(&names, hand);
         let schema_id = w
             .add_schema(STATE_SCHEMA_NAME, SCHEMA_ENCODING, schema.as_bytes())
             .map_err(&mcap_err)?;
         let id = w
             .add_channel(schema_id, STATE_TOPIC, MESSAGE_ENCODING, &BTreeMap::new())
             .map_err(&mcap_err)?;
-        self.state_channel = Some((id, names));
+        self.state_channel = Some((id, (names, hand)));
         Ok(id)
     }
 }
