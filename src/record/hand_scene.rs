@@ -81,9 +81,8 @@ pub(crate) fn check_hand(hand: &HandFrame) -> Result<(), String> {
         }
     }
     let p = &hand.palm;
-    if !(finite(&p.pos_m) && unit(&p.quat_wxyz) && positive(p.radius_m))
-        || !positive(p.half_height_m)
-    {
+    let palm_ok = finite(&p.pos_m) && unit(&p.quat_wxyz) && positive(p.radius_m);
+    if !(palm_ok && positive(p.half_height_m)) {
         return Err("the palm is not a finite cylinder".into());
     }
     let c = &hand.cube;
