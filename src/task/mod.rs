@@ -11,6 +11,7 @@ pub mod observation;
 pub mod planar_reach;
 pub mod planar_reach_obstacle;
 pub mod reward;
+pub mod target;
 
 pub use block_push::{push_block, PUSH_FRAME};
 pub use observation::{ObsField, ObsLayout, BACKBONE_POINTS};

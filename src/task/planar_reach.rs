@@ -3,6 +3,7 @@
 
 use super::observation::{ObsField, ObsLayout, APPLIED_TORQUE, BACKBONE_POS, BACKBONE_VEL};
 use super::reward::{is_success, reach_reward};
+use super::target::{put_reach_fields, TargetMocap};
 use super::{ArmState, Evaluation, Goal, Task, TaskKind};
 use crate::arm::PlaneFrame;
 use crate::mujoco::{Data, MjError, Model};
@@ -67,21 +68,14 @@ pub fn sample_target(rng: &mut ChaCha8Rng) -> [f64; 2] {
 /// Reaching bound to a model.
 #[derive(Debug, Clone)]
 pub struct PlanarReach {
-    frame: PlaneFrame,
-    target_mocap: usize,
+    target: TargetMocap,
 }
 
 impl PlanarReach {
     /// Finds the mocap target in `model`.
     pub fn new(model: &Model, frame: PlaneFrame) -> Result<PlanarReach, MjError> {
-        let body = model.body("target")?;
-        let target_mocap = model.body_mocapid(body).ok_or_else(|| MjError::NotFound {
-            kind: "mocap body",
-            name: "target".into(),
-        })?;
         Ok(PlanarReach {
-            frame,
-            target_mocap,
+            target: TargetMocap::find(model, frame)?,
         })
     }
 }
@@ -97,8 +91,7 @@ impl Task for PlanarReach {
 
     fn start_episode(&self, data: &mut Data, rng: &mut ChaCha8Rng) -> Goal {
         let target = sample_target(rng);
-        let w = self.frame.to_world(target);
-        data.mocap_pos_mut()[3 * self.target_mocap..3 * self.target_mocap + 3].copy_from_slice(&w);
+        self.target.place(data, target);
         Goal {
             target_plane_m: target,
             target_tip_angle_rad: None,
@@ -107,16 +100,8 @@ impl Task for PlanarReach {
     }
 
     fn observe(&self, arm: &ArmState, _data: &Data, goal: &Goal, out: &mut [f32]) {
-        let tip = arm.tip();
         let mut o = ObsWriter::new(out);
-        o.put2(goal.target_plane_m);
-        o.put_points(arm.backbone_pos_m);
-        o.put_points(arm.backbone_vel_m_s);
-        o.put2([
-            goal.target_plane_m[0] - tip[0],
-            goal.target_plane_m[1] - tip[1],
-        ]);
-        o.put(arm.applied_torque_frac);
+        put_reach_fields(&mut o, arm, goal);
         o.done();
     }
 

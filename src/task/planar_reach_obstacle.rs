@@ -13,6 +13,7 @@
 use super::observation::{ObsField, ObsLayout, APPLIED_TORQUE, BACKBONE_POS, BACKBONE_VEL};
 use super::planar_reach::{dist, ObsWriter, TARGET_POS, TIP_TO_TARGET};
 use super::reward::{is_success, reach_obstacle_reward};
+use super::target::{put_reach_fields, TargetMocap};
 use super::{ArmState, Evaluation, Goal, Task, TaskKind};
 use crate::arm::PlaneFrame;
 use crate::mujoco::{Data, MjError, Model};
@@ -114,22 +115,15 @@ pub fn orientation_error_rad(target_angle_rad: f64, hinge_angle_sum_rad: f64) ->
 /// Reaching around the obstacle bound to a model.
 #[derive(Debug, Clone)]
 pub struct PlanarReachObstacle {
-    frame: PlaneFrame,
-    target_mocap: usize,
+    target: TargetMocap,
 }
 
 impl PlanarReachObstacle {
     /// Finds the mocap target and checks the obstacle is in `model`.
     pub fn new(model: &Model, frame: PlaneFrame) -> Result<PlanarReachObstacle, MjError> {
-        let body = model.body("target")?;
-        let target_mocap = model.body_mocapid(body).ok_or_else(|| MjError::NotFound {
-            kind: "mocap body",
-            name: "target".into(),
-        })?;
         model.geom("obstacle")?;
         Ok(PlanarReachObstacle {
-            frame,
-            target_mocap,
+            target: TargetMocap::find(model, frame)?,
         })
     }
 
@@ -149,8 +143,7 @@ impl Task for PlanarReachObstacle {
 
     fn start_episode(&self, data: &mut Data, rng: &mut ChaCha8Rng) -> Goal {
         let (target, angle) = sample_target(rng);
-        let w = self.frame.to_world(target);
-        data.mocap_pos_mut()[3 * self.target_mocap..3 * self.target_mocap + 3].copy_from_slice(&w);
+        self.target.place(data, target);
         Goal {
             target_plane_m: target,
             target_tip_angle_rad: Some(angle),
@@ -159,16 +152,8 @@ impl Task for PlanarReachObstacle {
     }
 
     fn observe(&self, arm: &ArmState, _data: &Data, goal: &Goal, out: &mut [f32]) {
-        let tip = arm.tip();
         let mut o = ObsWriter::new(out);
-        o.put2(goal.target_plane_m);
-        o.put_points(arm.backbone_pos_m);
-        o.put_points(arm.backbone_vel_m_s);
-        o.put2([
-            goal.target_plane_m[0] - tip[0],
-            goal.target_plane_m[1] - tip[1],
-        ]);
-        o.put(arm.applied_torque_frac);
+        put_reach_fields(&mut o, arm, goal);
         o.put(&[Self::error_rad(arm, goal)]);
         o.done();
     }
