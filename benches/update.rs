@@ -21,7 +21,7 @@ fn update(c: &mut Criterion) {
         .warm_up_time(Duration::from_millis(500));
     for task in TaskKind::ALL {
         let config = Config::default_for(task);
-        let (od, ad) = (task.layout().dim(), config.arm.actuators);
+        let (od, ad) = (task.layout().dim(), config.act_dim());
         for threads in [1usize, 2] {
             let mut learner = Learner::new(od, ad, &config.ppo, 0).expect("learner");
             if learner.set_update_threads(threads).is_err() {

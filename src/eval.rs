@@ -61,7 +61,7 @@ pub fn load_policy(run: &Path, checkpoint: Option<&Path>) -> Result<LoadedPolicy
     };
     let dim = config.task.layout().dim();
     let (learner, meta) =
-        Learner::load(&path, &config.ppo, dim, config.arm.actuators).map_err(Error::input)?;
+        Learner::load(&path, &config.ppo, dim, config.act_dim()).map_err(Error::input)?;
     Ok(LoadedPolicy {
         config,
         learner,

@@ -312,7 +312,7 @@ fn resume_with_a_missing_or_damaged_field_in_the_newest_checkpoint_continues_fro
         train(&config, &run, &opts(false)).unwrap();
         let newest = run.checkpoint_path(3);
         let (learner, mut meta) =
-            Learner::load(&newest, &config.ppo, obs_dim, config.arm.actuators).unwrap();
+            Learner::load(&newest, &config.ppo, obs_dim, config.act_dim()).unwrap();
         match value {
             None => {
                 assert!(meta.extra.remove(field).is_some(), "{field} is written");

@@ -37,7 +37,7 @@ pub fn run(args: &BenchUpdateArgs, out: Out) -> Result<()> {
         updates_per_round: args.updates as usize,
         threads: args.threads.iter().map(|&t| t as usize).collect(),
     };
-    let (obs_dim, act_dim) = (args.task.layout().dim(), config.arm.actuators);
+    let (obs_dim, act_dim) = (args.task.layout().dim(), config.act_dim());
     let r = bench_update(&config.ppo, obs_dim, act_dim, &options)?;
     out(r.summary().trim_end());
     out(&json_line(&r)?);

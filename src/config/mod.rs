@@ -318,6 +318,12 @@ impl Config {
             .unwrap_or(self.train.segments)
     }
 
+    /// Actions per step: one per motor of every arm (the planar arm's 4,
+    /// the hand's 8).
+    pub fn act_dim(&self) -> usize {
+        self.task.arms().len() * crate::arm::chain::motors(&self.arm).len()
+    }
+
     /// Physics steps per action at `segments`.
     pub fn substeps(&self, segments: usize) -> usize {
         (self.env.action_time_s / self.physics_for(segments).physics_dt_s).round() as usize

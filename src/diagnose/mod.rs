@@ -170,7 +170,7 @@ pub fn diagnose_run(root: &Path, opts: &DiagnoseOptions) -> Result<RunDiagnosis>
             (bs, b)
         }
     });
-    let act_dim = loaded.config.arm.actuators;
+    let act_dim = loaded.config.act_dim();
     let failed: Vec<f64> = episodes
         .iter()
         .filter(|e| !e.success)

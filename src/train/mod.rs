@@ -217,7 +217,7 @@ impl Trainer {
         }
         let ppo = &config.ppo;
         let obs_dim = config.task.layout().dim();
-        let act_dim = config.arm.actuators;
+        let act_dim = config.act_dim();
         let (mut learner, state, resumed_from) = if resume {
             let (l, s, path) = load_newest_readable(run, ppo, obs_dim, act_dim)?;
             (l, Some(s), Some(path))
