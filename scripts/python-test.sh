@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The Python package's tests (python/tests): a venv (python/.venv, kept
 # between runs; CC_PY_VENV to put it elsewhere) with maturin, gymnasium,
-# numpy, pytest and mcap from PyPI, the package built into it with
+# numpy, pytest, mcap and mujoco (the official package, which the committed
+# scenes' test loads them in) from PyPI, the package built into it with
 # `maturin develop --release` in the workspace's target dir, then pytest.
 # The parity and recording tests compare against the CLI binary that
 # `cargo test --release` builds (built here when missing).
@@ -17,7 +18,7 @@ if [ ! -x "$venv/bin/python" ]; then
 fi
 venv="$(cd "$venv" && pwd)"
 "$venv/bin/python" -m pip install -q --disable-pip-version-check \
-  "maturin>=1.7,<2" "gymnasium>=1.1" numpy pytest mcap
+  "maturin>=1.7,<2" "gymnasium>=1.1" numpy pytest mcap mujoco
 # The same build as scripts/test.sh's, so nothing is compiled when it ran.
 cargo test --release --no-run
 target_dir="$(cargo metadata --format-version 1 --no-deps |
