@@ -142,7 +142,8 @@ impl Single {
 
 #[pymethods]
 impl EnvCore {
-    /// `task` (planar_reach, block_push, planar_reach_obstacle) at
+    /// `task` (planar_reach, block_push, planar_reach_obstacle,
+    /// in_hand_manipulation) at
     /// `segments` per actuator under the task's defaults, with
     /// `config_yaml` (a YAML or JSON mapping) or the file `config_path`
     /// merged over them; `render` keeps the episode's frames for

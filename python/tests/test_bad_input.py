@@ -11,6 +11,8 @@ import complexity_curriculum as cc
 
 REACH = "complexity_curriculum/PlanarReach-v0"
 OBSTACLE = "complexity_curriculum/PlanarReachingObstacle-v0"
+HAND = "complexity_curriculum/InHandManipulation-v0"
+IDS = sorted(cc.ENV_IDS.values())
 
 
 @pytest.mark.parametrize("segments", [0, -1, 24, 2.5, "3", True])
@@ -81,9 +83,44 @@ def test_bad_actions(action, match):
     env.step(np.zeros(4))
 
 
+@pytest.mark.parametrize("env_id", IDS)
+def test_bad_actions_on_every_task_name_the_entry(env_id):
+    env = gymnasium.make(env_id, segments=2).unwrapped
+    n = env.action_space.shape[0]
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=rf"action has shape \({n - 1},\), expected \({n},\)"):
+        env.step(np.zeros(n - 1, np.float32))
+    with pytest.raises(ValueError, match=rf"action has shape \({n + 1},\)"):
+        env.step(np.zeros(n + 1, np.float32))
+    last = np.zeros(n, np.float32)
+    last[-1] = np.nan
+    with pytest.raises(ValueError, match=rf"action\[{n - 1}\] = NaN is not finite"):
+        env.step(last)
+    envs = gymnasium.make_vec(env_id, num_envs=2, segments=2)
+    envs.reset(seed=0)
+    batch = np.zeros((2, n), np.float32)
+    batch[1, n - 1] = np.inf
+    with pytest.raises(ValueError, match=rf"actions\[1, {n - 1}\] = inf is not finite"):
+        envs.step(batch)
+    # The other tasks' action count is refused (4 on the hand, 8 on an arm).
+    other = 12 - n
+    with pytest.raises(ValueError, match=rf"actions has shape \(2, {other}\), expected \(2, {n}\)"):
+        envs.step(np.zeros((2, other), np.float32))
+    # Both are still usable.
+    obs, *_ = env.step(np.zeros(n))
+    assert np.all(np.isfinite(obs))
+    envs.step(np.zeros((2, n), np.float32))
+
+
 def test_step_before_reset_is_an_error():
     with pytest.raises(RuntimeError, match="reset"):
         cc.PlanarReachEnv(segments=2).step(np.zeros(4, np.float32))
+
+
+def test_hand_vector_env_refuses_render_mode():
+    # (The single hand env's NotImplementedError: test_env.py.)
+    with pytest.raises(ValueError, match="the vector env does not render"):
+        cc.InHandManipulationVectorEnv(num_envs=2, segments=2, render_mode="rgb_array")
 
 
 def test_unknown_task_and_render_mode():

@@ -15,8 +15,21 @@ from gymnasium.utils.env_checker import check_env
 import complexity_curriculum as cc
 
 IDS = list(cc.ENV_IDS.items())
-DIMS = {"planar_reach": 88, "block_push": 96, "planar_reach_obstacle": 89}
+DIMS = {"planar_reach": 88, "block_push": 96, "planar_reach_obstacle": 89, "in_hand_manipulation": 258}
+#: Actions: one per motor (the hand: per finger its bend and side motor).
+ACTS = {"planar_reach": 4, "block_push": 4, "planar_reach_obstacle": 4, "in_hand_manipulation": 8}
 OBSTACLE = "complexity_curriculum/PlanarReachingObstacle-v0"
+HAND = "complexity_curriculum/InHandManipulation-v0"
+
+
+def test_every_task_has_an_id_dims_and_classes():
+    assert set(cc.ENV_IDS) == set(DIMS) == set(ACTS)
+    for task, env_id in IDS:
+        spec = gymnasium.spec(env_id)
+        env_cls = gymnasium.envs.registration.load_env_creator(spec.entry_point)
+        vec_cls = gymnasium.envs.registration.load_env_creator(spec.vector_entry_point)
+        assert issubclass(env_cls, cc.SoftArmEnv) and env_cls.task_name == task
+        assert issubclass(vec_cls, cc.SoftArmVectorEnv) and vec_cls.task_name == task
 
 
 @pytest.mark.parametrize("task,env_id", IDS)
@@ -31,7 +44,8 @@ def test_gymnasium_check_env_passes(task, env_id, segments):
     messages = [str(w.message) for w in caught]
     assert all("infinity" in m for m in messages), messages
     assert env.observation_space.shape == (DIMS[task],)
-    assert env.action_space == gymnasium.spaces.Box(-1.0, 1.0, (4,), np.float32)
+    assert env.action_space == gymnasium.spaces.Box(-1.0, 1.0, (ACTS[task],), np.float32)
+    assert sum(s.stop - s.start for s, _ in env.unwrapped.layout.values()) == DIMS[task]
     env.close()
 
 
@@ -125,6 +139,13 @@ def hinges(xml: str) -> int:
     return sum(1 for n in names if re.fullmatch(r"a\d+s\d+", n))
 
 
+def finger_hinges(xml: str) -> int:
+    """The hand's hinges: f<finger>_a0s<segment>, bend and _side."""
+    root = ET.fromstring(xml)
+    names = [j.get("name", "") for j in root.iter("joint")]
+    return sum(1 for n in names if re.fullmatch(r"f[0-3]_a0s\d+(_side)?", n))
+
+
 @pytest.mark.parametrize("task,env_id", IDS)
 @pytest.mark.parametrize("segments", [2, 10])
 def test_mjcf_parses_with_n_segments_per_actuator(task, env_id, segments):
@@ -132,8 +153,16 @@ def test_mjcf_parses_with_n_segments_per_actuator(task, env_id, segments):
     xml = env.unwrapped.mjcf()
     root = ET.fromstring(xml)
     assert root.tag == "mujoco"
+    motors = {a.get("name") for a in root.iter("motor")}
+    if task == "in_hand_manipulation":
+        # Four fingers of one actuator, bend and side hinges at each segment.
+        assert hinges(xml) == 0 and finger_hinges(xml) == 4 * 2 * segments
+        assert motors == {f"f{i}_act0{s}" for i in range(4) for s in ("", "_side")}
+        assert root.find(".//geom[@name='palm']") is not None
+        assert root.find(".//body[@name='cube']") is not None
+        return
     assert hinges(xml) == 4 * segments
-    assert {a.get("name") for a in root.iter("motor")} == {"act0", "act1", "act2", "act3"}
+    assert motors == {"act0", "act1", "act2", "act3"}
     assert (root.find(".//body[@name='block']") is not None) == (task == "block_push")
     has_obstacle = root.find(".//geom[@name='obstacle']") is not None
     assert has_obstacle == (task == "planar_reach_obstacle")
@@ -183,3 +212,87 @@ def test_obstacle_env_is_reaching_with_the_tip_angle_and_seeded_action_noise():
     np.testing.assert_array_equal(a[0], c[0])
     torque = layout["applied_torque_frac"][0]
     assert np.all(c[:, torque] == 0) and np.all(a[1:, torque] != 0)
+
+
+def test_hand_layout_reward_and_episode_end():
+    env = gymnasium.make(HAND, segments=2)
+    u = env.unwrapped
+    assert isinstance(u, cc.InHandManipulationEnv) and u.episode_steps == 100
+    layout = u.layout
+    assert list(layout) == [
+        "cube_pos_m",
+        "cube_euler_rad",
+        "cube_vel_m_s",
+        "finger_pos_m",
+        "finger_vel_m_s",
+        "applied_torque_frac",
+        "cube_yaw_unwrapped_rad",
+    ]
+    assert layout["finger_pos_m"][0] == slice(9, 129)
+    assert layout["applied_torque_frac"][0] == slice(249, 257)
+    # Distances are from the cube's nominal start (SoMoGym's), the scene's
+    # cube body; the settled rest sits a hair lower.
+    cube_body = ET.fromstring(u.mjcf()).find(".//body[@name='cube']")
+    start = np.array([float(x) for x in cube_body.get("pos").split()])
+    obs, info = env.reset(seed=2)
+    rest = obs[layout["cube_pos_m"][0]].astype(np.float64)
+    assert 0 < info["distance_cm"] == pytest.approx(100 * np.linalg.norm(rest - start), abs=1e-5)
+    assert info["distance_cm"] < 0.1
+    # Only finger 0's side motor: its applied torque alone moves off 0.
+    action = np.zeros(8, np.float32)
+    action[1] = 1.0
+    for t in range(1, 101):
+        obs, reward, terminated, truncated, info = env.step(action)
+        torque = obs[layout["applied_torque_frac"][0]]
+        assert torque[1] > 0 and np.all(np.delete(torque, 1) == 0)
+        assert not terminated and truncated == (t == 100)
+        assert set(info) >= {"success", "is_success", "distance_cm", "diverged"}
+        assert "tip_to_block_cm" not in info
+        cube = obs[layout["cube_pos_m"][0]].astype(np.float64)
+        assert info["distance_cm"] == pytest.approx(100 * np.linalg.norm(cube - start), abs=1e-4)
+        # SoMoGym's reward: 100 per radian of turn, -10 per SoMo unit (5 cm)
+        # of L1 displacement.
+        yaw = float(obs[layout["cube_yaw_unwrapped_rad"][0]][0])
+        l1_units = float(np.abs(cube - start).sum()) * 20
+        assert reward == pytest.approx(100 * yaw - 10 * l1_units, rel=1e-4, abs=1e-4)
+    # Ten centre-line points per finger, the last the finger's end.
+    points = obs[layout["finger_pos_m"][0]].reshape(4, 10, 3)
+    assert np.all(np.isfinite(points)) and np.all(points[:, :, 2] > 0)
+
+
+def test_hand_turns_the_cube_to_success():
+    # Each finger closes and pushes sideways the same way round the palm
+    # (fingers 0 and 2 face each other, as 1 and 3): the cube turns about z.
+    env = cc.InHandManipulationEnv(segments=2)
+    layout = env.layout
+    root = ET.fromstring(env.mjcf())
+    palm = root.find(".//geom[@name='palm']")
+    palm_top = float(palm.get("pos").split()[2]) + float(palm.get("size").split()[1])
+    env.reset(seed=0)
+    action = np.array([1, 1, -1, -1, 1, 1, -1, -1], np.float32)
+    successes = []
+    for _ in range(100):
+        obs, reward, terminated, truncated, info = env.step(action)
+        yaw = float(obs[layout["cube_yaw_unwrapped_rad"][0]][0])
+        z = float(obs[layout["cube_pos_m"][0]][2])
+        # Success: turned 45 degrees with the cube above the palm's top.
+        assert info["success"] == (np.degrees(yaw) >= 45 and z > palm_top)
+        assert not terminated
+        successes.append(info["success"])
+    assert truncated and yaw > np.pi / 4 and successes[-1] and not successes[0]
+
+
+@pytest.mark.parametrize("make", [
+    lambda: cc.InHandManipulationEnv(segments=2, render_mode="rgb_array"),
+    lambda: cc.SoftArmEnv("in_hand_manipulation", segments=2, render_mode="rgb_array"),
+    lambda: gymnasium.make(HAND, segments=2, render_mode="rgb_array"),
+])
+def test_hand_render_is_not_implemented_yet(make):
+    # The Rust renderer draws one planar arm: the hand's frames would join
+    # its fingers into one polyline without the cube.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # gymnasium.make: not in render_modes
+        with pytest.raises(NotImplementedError, match="in_hand_manipulation.*does not draw the hand"):
+            make()
+    env = cc.InHandManipulationEnv(segments=2)
+    assert env.metadata["render_modes"] == []

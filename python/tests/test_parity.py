@@ -47,8 +47,18 @@ CLASSES = {
     "planar_reach": cc.PlanarReachEnv,
     "block_push": cc.BlockPushEnv,
     "planar_reach_obstacle": cc.PlanarReachObstacleEnv,
+    "in_hand_manipulation": cc.InHandManipulationEnv,
 }
-TASKS = [("planar_reach", 2), ("block_push", 5), ("planar_reach_obstacle", 3)]
+TASKS = [
+    ("planar_reach", 2),
+    ("block_push", 5),
+    ("planar_reach_obstacle", 3),
+    ("in_hand_manipulation", 2),
+]
+
+
+def test_every_task_is_compared():
+    assert set(CLASSES) == {t for t, _ in TASKS} == set(cc.ENV_IDS)
 
 
 def make(task, segments):
@@ -79,6 +89,7 @@ def test_single_env_replays_the_cli_recording_exactly(cli_bin, tmp_path, task, s
         np.testing.assert_array_equal(got["applied_actions"], want["applied_actions"])
         applied, actions = want["applied_actions"], want["actions"]
         assert applied.shape == actions.shape and np.all(np.abs(applied) <= 1)
+        assert actions.shape[1] == env.action_space.shape[0]
         if task == "planar_reach_obstacle":
             assert np.all(applied != actions)
         else:
@@ -91,8 +102,9 @@ def test_plain_env_matches_the_cli_to_rounding(cli_bin, tmp_path, task, segments
     # recording runs leaves the solver's warm start alone (else a resting
     # PGS solve from another start differs by 1e-4); what it refreshes
     # still feeds pushing's contact solve in the last bits (measured: 1.5e-11
-    # over 2 episodes; the obstacle's contacts likewise). Reaching has no
-    # contacts and is unchanged bit for bit.
+    # over 2 episodes; the obstacle's contacts likewise; the hand's measured
+    # 0 in its float32 observations). Reaching has no contacts and is
+    # unchanged bit for bit.
     seed = 7
     rec = cli_export(cli_bin, tmp_path, task, segments, episodes=2, seed=seed)
     worst = 0.0
@@ -106,7 +118,11 @@ def test_plain_env_matches_the_cli_to_rounding(cli_bin, tmp_path, task, segments
         assert worst < 1e-9
 
 
-VECTORS = {"planar_reach": cc.PlanarReachVectorEnv, "planar_reach_obstacle": cc.PlanarReachObstacleVectorEnv}
+VECTORS = {
+    "planar_reach": cc.PlanarReachVectorEnv,
+    "planar_reach_obstacle": cc.PlanarReachObstacleVectorEnv,
+    "in_hand_manipulation": cc.InHandManipulationVectorEnv,
+}
 
 
 @pytest.mark.parametrize("task", sorted(VECTORS))
@@ -118,10 +134,11 @@ def test_vector_env_replays_the_cli_recording_exactly(cli_bin, tmp_path, task):
     seed = 3
     rec = cli_export(cli_bin, tmp_path, task, 3, episodes=2, seed=seed)
     envs = VECTORS[task](num_envs=2, segments=3, threads=2)
+    act_dim = envs.single_action_space.shape[0]
     envs.reset(seed=seed)
     for k, ep in enumerate(rec["episodes"]):
         if k > 0:
-            _, reward, terminated, truncated, _ = envs.step(np.zeros((2, 4), np.float32))
+            _, reward, terminated, truncated, _ = envs.step(np.zeros((2, act_dim), np.float32))
             assert reward[0] == 0 and not terminated[0] and not truncated[0]
         for t, action in enumerate(ep["actions"]):
             actions = np.stack([action, -action]).astype(np.float32)

@@ -46,6 +46,27 @@ def test_make_vec_of_the_obstacle_task():
     envs.close()
 
 
+def test_make_vec_of_the_hand():
+    envs = gymnasium.make_vec("complexity_curriculum/InHandManipulation-v0", num_envs=2, segments=2)
+    assert isinstance(envs.unwrapped, cc.InHandManipulationVectorEnv)
+    assert envs.single_action_space == gymnasium.spaces.Box(-1, 1, (8,), np.float32)
+    assert envs.action_space.shape == (2, 8)
+    obs, _ = envs.reset(seed=0)
+    assert obs.shape == (2, 258) and obs.dtype == np.float32
+    # Every env's first observation is the settled rest state (the hand has
+    # no random start), and the same action gives the same step.
+    np.testing.assert_array_equal(obs[0], obs[1])
+    torque = cc.layout("in_hand_manipulation")["applied_torque_frac"][0]
+    a = np.zeros((2, 8), np.float32)
+    a[0, 0], a[1, 7] = 1.0, -1.0
+    obs, rew, term, trunc, infos = envs.step(a)
+    assert obs[0, torque][0] > 0 and np.all(obs[0, torque][1:] == 0)
+    assert obs[1, torque][7] < 0 and np.all(obs[1, torque][:7] == 0)
+    assert rew.shape == (2,) and not term.any() and not trunc.any()
+    assert infos["distance_cm"].shape == (2,)
+    envs.close()
+
+
 def single_trace(seed, actions, episodes_at):
     """The Gymnasium sequence of one single env: steps, and a reset after
     each episode end (the NEXT_STEP vector env's reset step)."""
@@ -104,12 +125,14 @@ def test_same_step_autoreset_returns_the_next_episode_and_final_obs():
     assert not trunc.any() and "final_obs" not in infos
 
 
-def test_results_do_not_depend_on_the_thread_count():
+@pytest.mark.parametrize("cls", [cc.BlockPushVectorEnv, cc.InHandManipulationVectorEnv])
+def test_results_do_not_depend_on_the_thread_count(cls):
     rng = np.random.default_rng(1)
-    actions = rng.uniform(-1, 1, (8, 6, 4)).astype(np.float32)
+    act_dim = 8 if cls is cc.InHandManipulationVectorEnv else 4
+    actions = rng.uniform(-1, 1, (8, 6, act_dim)).astype(np.float32)
     runs = []
     for threads in (1, 2):
-        envs = cc.BlockPushVectorEnv(num_envs=6, segments=2, threads=threads)
+        envs = cls(num_envs=6, segments=2, threads=threads)
         obs, _ = envs.reset(seed=2)
         trace = [obs] + [envs.step(a)[0] for a in actions]
         runs.append(np.stack(trace))

@@ -1,12 +1,14 @@
 """Gymnasium environments of soft robotic arms over complexity-curriculum's
-Rust/MuJoCo core: SoMoGym's planar reaching, block pushing and planar
-reaching around an obstacle at N segments per actuator.
+Rust/MuJoCo core: SoMoGym's planar reaching, block pushing, planar reaching
+around an obstacle and in-hand manipulation (four soft fingers turning a
+cube) at N segments per actuator.
 
 Importing the package registers::
 
     complexity_curriculum/PlanarReach-v0
     complexity_curriculum/BlockPush-v0
     complexity_curriculum/PlanarReachingObstacle-v0
+    complexity_curriculum/InHandManipulation-v0
 
 for ``gymnasium.make(id, segments=N, config=...)`` (one env) and
 ``gymnasium.make_vec(id, num_envs=K, segments=N, ...)`` (the Rust vector
@@ -20,6 +22,7 @@ import gymnasium
 from . import _core
 from .env import (
     BlockPushEnv,
+    InHandManipulationEnv,
     PlanarReachEnv,
     PlanarReachObstacleEnv,
     SoftArmEnv,
@@ -27,6 +30,7 @@ from .env import (
 )
 from .vector import (
     BlockPushVectorEnv,
+    InHandManipulationVectorEnv,
     PlanarReachObstacleVectorEnv,
     PlanarReachVectorEnv,
     SoftArmVectorEnv,
@@ -37,10 +41,12 @@ __all__ = [
     "PlanarReachEnv",
     "BlockPushEnv",
     "PlanarReachObstacleEnv",
+    "InHandManipulationEnv",
     "SoftArmVectorEnv",
     "PlanarReachVectorEnv",
     "BlockPushVectorEnv",
     "PlanarReachObstacleVectorEnv",
+    "InHandManipulationVectorEnv",
     "read_recording",
     "layout",
     "ENV_IDS",
@@ -51,6 +57,7 @@ ENV_IDS = {
     "planar_reach": "complexity_curriculum/PlanarReach-v0",
     "block_push": "complexity_curriculum/BlockPush-v0",
     "planar_reach_obstacle": "complexity_curriculum/PlanarReachingObstacle-v0",
+    "in_hand_manipulation": "complexity_curriculum/InHandManipulation-v0",
 }
 
 #: The class name stem of each task (``{stem}Env``, ``{stem}VectorEnv``).
@@ -58,6 +65,7 @@ _CLASS_STEMS = {
     "planar_reach": "PlanarReach",
     "block_push": "BlockPush",
     "planar_reach_obstacle": "PlanarReachObstacle",
+    "in_hand_manipulation": "InHandManipulation",
 }
 
 

@@ -27,21 +27,41 @@ def read_recording(path: "str | os.PathLike[str]") -> Dict[str, Any]:
     return _core.read_recording(os.fspath(path))
 
 
-class SoftArmEnv(gymnasium.Env):
-    """A soft arm of 4 actuators at ``segments`` per actuator on ``task``.
+#: Tasks whose frames the Rust renderer (``src/record``) cannot draw yet:
+#: it draws one planar arm, and would join the hand's four fingers into one
+#: polyline without the cube. Recording (``start_recording``) works.
+_NOT_RENDERED = {
+    "in_hand_manipulation": "the Rust renderer does not draw the hand (fingers and cube) yet",
+}
 
-    Observations are the task's 88 (reaching), 96 (pushing) or 89 (reaching
-    around the obstacle) float32 fields, the same at every N
-    (``self.layout``: field name -> (slice, meaning)); actions are 4 torques
-    in [-1, 1] (fractions of full torque, clipped, ramped as in SoMoGym; the
-    obstacle task adds SoMoGym's Gaussian action noise from the env's own
-    random stream, so a seed still fixes the episode). ``terminated`` is the task's own end
-    (block pushing: the block left the table's 16 cm radius); ``truncated``
-    is the time limit (``env.episode_steps`` of the config) or a diverged
-    simulation (``info["diverged"]``; the observation is then the rest
-    state's). ``info``: ``success`` (also as ``is_success`` for SB3),
-    ``distance_cm`` (tip or block to target), ``tip_to_block_cm`` (pushing)
-    and ``diverged``.
+
+def _check_renders(task: str, render_mode: Optional[str]) -> None:
+    """Refuses ``rgb_array`` for a task the renderer cannot draw."""
+    if render_mode == "rgb_array" and task in _NOT_RENDERED:
+        raise NotImplementedError(
+            f"render_mode='rgb_array' is not available for {task}: {_NOT_RENDERED[task]}; "
+            "record with start_recording() instead"
+        )
+
+
+class SoftArmEnv(gymnasium.Env):
+    """A soft arm (or hand) at ``segments`` per actuator on ``task``.
+
+    Observations are the task's 88 (reaching), 96 (pushing), 89 (reaching
+    around the obstacle) or 258 (in-hand manipulation) float32 fields, the
+    same at every N (``self.layout``: field name -> (slice, meaning));
+    actions are one torque per motor in [-1, 1] (fractions of full torque,
+    clipped, ramped as in SoMoGym): 4 on the planar arm, 8 on the hand (per
+    finger 0..3 its bend, then its side motor). The obstacle task adds
+    SoMoGym's Gaussian action noise from the env's own random stream, so a
+    seed still fixes the episode. ``terminated`` is the task's own end
+    (block pushing: the block left the table's 16 cm radius; in-hand: the
+    cube left 25 cm of its start); ``truncated`` is the time limit
+    (``env.episode_steps`` of the config) or a diverged simulation
+    (``info["diverged"]``; the observation is then the rest state's).
+    ``info``: ``success`` (also as ``is_success`` for SB3), ``distance_cm``
+    (tip or block to target; in-hand: the cube from its start),
+    ``tip_to_block_cm`` (pushing) and ``diverged``.
 
     Rendering and recording run MuJoCo's forward pass after each step (for
     the bodies' positions), as the CLI's ``export`` does; on pushing that
@@ -51,7 +71,7 @@ class SoftArmEnv(gymnasium.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": _ACTION_RATE_HZ}
     #: The task of the subclasses (planar_reach, block_push,
-    #: planar_reach_obstacle).
+    #: planar_reach_obstacle, in_hand_manipulation).
     task_name: str = ""
 
     def __init__(
@@ -64,6 +84,7 @@ class SoftArmEnv(gymnasium.Env):
         task = task if task is not None else self.task_name
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode = {render_mode!r}: allowed None, 'rgb_array'")
+        _check_renders(task, render_mode)
         yaml, path = split_config(config)
         self._core = _core.EnvCore(
             task, integer(segments, "segments"), yaml, path, render_mode == "rgb_array"
@@ -104,7 +125,9 @@ class SoftArmEnv(gymnasium.Env):
 
     def render(self) -> Optional[np.ndarray]:
         """The latest frame, (640, 640, 3) uint8, seen along the normal of
-        the plane of motion (the CLI's ``render`` drawing)."""
+        the plane of motion (the CLI's ``render`` drawing); not available on
+        in-hand manipulation yet (``render_mode='rgb_array'`` raises
+        ``NotImplementedError`` there)."""
         if self.render_mode is None:
             gymnasium.logger.warn(
                 "render() without a render_mode: make the env with render_mode='rgb_array'"
@@ -182,3 +205,17 @@ class PlanarReachObstacleEnv(SoftArmEnv):
 
     def __init__(self, segments: int = 5, config: ConfigArg = None, render_mode: Optional[str] = None):
         super().__init__("planar_reach_obstacle", segments, config, render_mode)
+
+
+class InHandManipulationEnv(SoftArmEnv):
+    """SoMoGym's in-hand manipulation (258 observations, 8 actions: four
+    fingers of one actuator bending about two axes turn a cube on a palm;
+    100 steps an episode, terminated when the cube leaves 25 cm of its
+    start). ``render_mode='rgb_array'`` raises ``NotImplementedError``
+    until the Rust renderer draws the hand."""
+
+    task_name = "in_hand_manipulation"
+    metadata = {"render_modes": [], "render_fps": _ACTION_RATE_HZ}
+
+    def __init__(self, segments: int = 5, config: ConfigArg = None, render_mode: Optional[str] = None):
+        super().__init__("in_hand_manipulation", segments, config, render_mode)

@@ -113,7 +113,8 @@ class SoftArmVectorEnv(VectorEnv):
     def step(
         self, actions_in: Any
     ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
-        """One action step of every env; ``actions_in`` is (num_envs, 4)."""
+        """One action step of every env; ``actions_in`` is (num_envs,
+        actuators): 4 on the planar arm, 8 on the hand."""
         a = actions(actions_in, self._actions_shape, "actions")
         obs, final_obs, (rew, term, trunc, success, dist, diverged, ended) = self._core.step(a)
         infos = self._infos(success, dist, diverged)
@@ -201,3 +202,12 @@ class PlanarReachObstacleVectorEnv(SoftArmVectorEnv):
 
     def __init__(self, num_envs: int = 1, **kwargs: Any) -> None:
         super().__init__("planar_reach_obstacle", num_envs, **kwargs)
+
+
+class InHandManipulationVectorEnv(SoftArmVectorEnv):
+    """In-hand manipulation, vectorized in Rust (actions (num_envs, 8))."""
+
+    task_name = "in_hand_manipulation"
+
+    def __init__(self, num_envs: int = 1, **kwargs: Any) -> None:
+        super().__init__("in_hand_manipulation", num_envs, **kwargs)
