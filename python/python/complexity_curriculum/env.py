@@ -60,7 +60,7 @@ class SoftArmEnv(gymnasium.Env):
     (``env.episode_steps`` of the config) or a diverged simulation
     (``info["diverged"]``; the observation is then the rest state's).
     ``info``: ``success`` (also as ``is_success`` for SB3), ``distance_cm``
-    (tip or block to target; in-hand: the cube from its start),
+    (tip or block to target; in-hand: the cube from its nominal start),
     ``tip_to_block_cm`` (pushing) and ``diverged``.
 
     Rendering and recording run MuJoCo's forward pass after each step (for
