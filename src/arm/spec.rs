@@ -349,7 +349,9 @@ impl Discretization {
         match self.side {
             None => &[Axis::Bend],
             Some((_, _, HingeLayout::Coincident)) => &[Axis::Bend, Axis::Side],
-            Some((_, _, HingeLayout::Alternating)) if (j % self.segments) % 2 == 0 => &[Axis::Bend],
+            Some((_, _, HingeLayout::Alternating)) if (j % self.segments).is_multiple_of(2) => {
+                &[Axis::Bend]
+            }
             Some((_, _, HingeLayout::Alternating)) => &[Axis::Side],
         }
     }
