@@ -282,17 +282,18 @@ def test_hand_turns_the_cube_to_success():
     assert truncated and yaw > np.pi / 4 and successes[-1] and not successes[0]
 
 
-@pytest.mark.parametrize("make", [
-    lambda: cc.InHandManipulationEnv(segments=2, render_mode="rgb_array"),
-    lambda: cc.SoftArmEnv("in_hand_manipulation", segments=2, render_mode="rgb_array"),
-    lambda: gymnasium.make(HAND, segments=2, render_mode="rgb_array"),
-])
-def test_hand_render_is_not_implemented_yet(make):
-    # The Rust renderer draws one planar arm: the hand's frames would join
-    # its fingers into one polyline without the cube.
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # gymnasium.make: not in render_modes
-        with pytest.raises(NotImplementedError, match="in_hand_manipulation.*does not draw the hand"):
-            make()
-    env = cc.InHandManipulationEnv(segments=2)
-    assert env.metadata["render_modes"] == []
+def test_hand_render_rgb_array_draws_both_views_and_the_cube_turning():
+    env = gymnasium.make(HAND, segments=2, render_mode="rgb_array")
+    env.reset(seed=1)
+    first = env.render()
+    assert first.shape == (640, 640, 3) and first.dtype == np.uint8
+    assert len(np.unique(first.reshape(-1, 3), axis=0)) > 10
+    # Close every finger and push every side axis the same way round: the
+    # cube turns, and the frame changes.
+    close_and_twist = np.array([-0.6, -0.8] * 4, np.float32)
+    for _ in range(60):
+        env.step(close_and_twist)
+    later = env.render()
+    assert later.shape == first.shape
+    assert np.count_nonzero(np.any(later != first, axis=-1)) > 500
+    assert env.unwrapped.metadata["render_modes"] == ["rgb_array"]

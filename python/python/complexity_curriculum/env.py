@@ -30,9 +30,7 @@ def read_recording(path: "str | os.PathLike[str]") -> Dict[str, Any]:
 #: Tasks whose frames the Rust renderer (``src/record``) cannot draw yet:
 #: it draws one planar arm, and would join the hand's four fingers into one
 #: polyline without the cube. Recording (``start_recording``) works.
-_NOT_RENDERED = {
-    "in_hand_manipulation": "the Rust renderer does not draw the hand (fingers and cube) yet",
-}
+_NOT_RENDERED: Dict[str, str] = {}
 
 
 def _check_renders(task: str, render_mode: Optional[str]) -> None:
@@ -211,11 +209,11 @@ class InHandManipulationEnv(SoftArmEnv):
     """SoMoGym's in-hand manipulation (258 observations, 8 actions: four
     fingers of one actuator bending about two axes turn a cube on a palm;
     100 steps an episode, terminated when the cube leaves 25 cm of its
-    start). ``render_mode='rgb_array'`` raises ``NotImplementedError``
-    until the Rust renderer draws the hand."""
+    start). ``render_mode='rgb_array'`` draws the hand from above and from
+    the side, with the eight action bars."""
 
     task_name = "in_hand_manipulation"
-    metadata = {"render_modes": [], "render_fps": _ACTION_RATE_HZ}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": _ACTION_RATE_HZ}
 
     def __init__(self, segments: int = 5, config: ConfigArg = None, render_mode: Optional[str] = None):
         super().__init__("in_hand_manipulation", segments, config, render_mode)
