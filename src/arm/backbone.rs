@@ -23,24 +23,7 @@ pub struct Backbone {
 impl Backbone {
     /// Prepares sampling at `fractions` (0..=1 of the arm length, ascending).
     pub fn new(disc: &Discretization, fractions: &[f64]) -> Backbone {
-        debug_assert!(fractions.windows(2).all(|w| w[0] <= w[1]));
-        let l = disc.segment_length_m;
-        let mut piece_length_m = vec![l; disc.joints + 1];
-        piece_length_m[0] = 0.5 * l;
-        piece_length_m[disc.joints] = 0.5 * l;
-        let total: f64 = piece_length_m.iter().sum();
-        let samples = fractions
-            .iter()
-            .map(|&f| {
-                let mut s = f.clamp(0.0, 1.0) * total;
-                let mut piece = 0;
-                while piece + 1 < piece_length_m.len() && s > piece_length_m[piece] {
-                    s -= piece_length_m[piece];
-                    piece += 1;
-                }
-                (piece, s.min(piece_length_m[piece]))
-            })
-            .collect();
+        let (piece_length_m, samples) = polyline(disc, fractions);
         Backbone {
             scratch: vec![(Vector2::y(), 0.0); piece_length_m.len()],
             piece_length_m,
@@ -91,6 +74,32 @@ impl Backbone {
             vel[i] = (start_vel + quarter(dir) * offset * omega_p).into();
         }
     }
+}
+
+/// The chain's polyline (a half segment, full segments between the hinges,
+/// a half segment to the tip: each piece's length, m) and where each of
+/// `fractions` (0..=1 of the length, ascending) falls on it: (piece,
+/// distance along it in m).
+pub(super) fn polyline(disc: &Discretization, fractions: &[f64]) -> (Vec<f64>, Vec<(usize, f64)>) {
+    debug_assert!(fractions.windows(2).all(|w| w[0] <= w[1]));
+    let l = disc.segment_length_m;
+    let mut piece_length_m = vec![l; disc.joints + 1];
+    piece_length_m[0] = 0.5 * l;
+    piece_length_m[disc.joints] = 0.5 * l;
+    let total: f64 = piece_length_m.iter().sum();
+    let samples = fractions
+        .iter()
+        .map(|&f| {
+            let mut s = f.clamp(0.0, 1.0) * total;
+            let mut piece = 0;
+            while piece + 1 < piece_length_m.len() && s > piece_length_m[piece] {
+                s -= piece_length_m[piece];
+                piece += 1;
+            }
+            (piece, s.min(piece_length_m[piece]))
+        })
+        .collect();
+    (piece_length_m, samples)
 }
 
 /// `count` fractions (i+1)/count: the last point is the tip, the first lies

@@ -44,23 +44,7 @@ impl Backbone3 {
         frame: PlaneFrame,
         fractions: &[f64],
     ) -> Backbone3 {
-        let l = disc.segment_length_m;
-        let mut piece_length_m = vec![l; disc.joints + 1];
-        piece_length_m[0] = 0.5 * l;
-        piece_length_m[disc.joints] = 0.5 * l;
-        let total: f64 = piece_length_m.iter().sum();
-        let samples = fractions
-            .iter()
-            .map(|&f| {
-                let mut s = f.clamp(0.0, 1.0) * total;
-                let mut piece = 0;
-                while piece + 1 < piece_length_m.len() && s > piece_length_m[piece] {
-                    s -= piece_length_m[piece];
-                    piece += 1;
-                }
-                (piece, s.min(piece_length_m[piece]))
-            })
-            .collect();
+        let (piece_length_m, samples) = super::backbone::polyline(disc, fractions);
         Backbone3 {
             frame,
             offset_m: arm.neutral_axis_offset_m,

@@ -22,32 +22,84 @@ pub(crate) fn draw_filmstrip(
     if ep.frames.first().is_some_and(|f| f.hand.is_some()) {
         return draw_hand_filmstrip(rec, ep, path);
     }
+    let layout = Layout {
+        grid: (FILMSTRIP_ROWS, FILMSTRIP_COLUMNS),
+        title_note: "",
+        title_font_px: 22,
+        legend_from_right_px: 120,
+    };
+    let style = PanelStyle::PANEL;
+    let mut window = None;
+    draw_panels(rec, ep, path, &layout, |area, index| {
+        // Every panel has the same size, so one window fits them all.
+        let window = window.get_or_insert_with(|| {
+            fit_window(plane, &ep.frames, style.plot_px(area.dim_in_pixel()))
+        });
+        draw_panel(area, plane, window, ep, index, &style)
+    })
+}
+
+/// How a filmstrip lays out its panels and title.
+pub(crate) struct Layout {
+    /// (rows, columns) of panels.
+    pub(crate) grid: (usize, usize),
+    /// Appended to the title (what the panels show).
+    pub(crate) title_note: &'static str,
+    /// The title's font size, px.
+    pub(crate) title_font_px: u32,
+    /// Where the bars' legend starts, px from the title band's right edge.
+    pub(crate) legend_from_right_px: i32,
+}
+
+/// The filmstrip's frame, shared by every task: the title band with the
+/// bars' legend, then evenly spaced steps in the grid, each a panel with its
+/// caption and its action bars on the right; `draw` draws a step's scene
+/// into the panel's area.
+pub(crate) fn draw_panels(
+    rec: &Recording,
+    ep: &EpisodeRecording,
+    path: &Path,
+    layout: &Layout,
+    mut draw: impl FnMut(
+        &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+        usize,
+    ) -> Result<(), String>,
+) -> Result<(), String> {
     let root = BitMapBackend::new(path, FILMSTRIP_SIZE_PX).into_drawing_area();
     root.fill(&WHITE).map_err(text)?;
-    let indices = panel_indices(ep.frames.len(), FILMSTRIP_COLUMNS * FILMSTRIP_ROWS);
+    let (rows, columns) = layout.grid;
+    let indices = panel_indices(ep.frames.len(), rows * columns);
     let last_t = ep.frames.last().map_or(0.0, |f| f.time_s);
     let title = format!(
-        "{}  N={}  episode {}: {} of {} steps, t = 0 to {:.2} s",
+        "{}  N={}  episode {}: {} of {} steps, t = 0 to {:.2} s{}",
         rec.task,
         rec.segments,
         ep.episode,
         indices.len(),
         ep.frames.len(),
-        last_t
+        last_t,
+        layout.title_note
     );
     let (title_band, grid) = root.split_vertically(FILMSTRIP_TITLE_PX);
     title_band
-        .titled(&title, ("sans-serif", 22).into_font().color(&BLACK))
+        .titled(
+            &title,
+            ("sans-serif", layout.title_font_px)
+                .into_font()
+                .color(&BLACK),
+        )
         .map_err(text)?;
     let has_applied = ep
         .states
         .iter()
         .all(|s| s.applied_action.len() == s.action.len());
     let (band_w, _) = title_band.dim_in_pixel();
-    draw_legend(&title_band, (band_w as i32 - 120, 4), has_applied)?;
-    let panels = grid.split_evenly((FILMSTRIP_ROWS, FILMSTRIP_COLUMNS));
-    let style = PanelStyle::PANEL;
-    let mut window = None;
+    draw_legend(
+        &title_band,
+        (band_w as i32 - layout.legend_from_right_px, 4),
+        has_applied,
+    )?;
+    let panels = grid.split_evenly((rows, columns));
     for (panel, &index) in panels.iter().zip(&indices) {
         let state = &ep.states[index];
         let caption = format!("step {}  t = {:.2} s", state.step, ep.frames[index].time_s);
@@ -65,11 +117,7 @@ pub(crate) fn draw_filmstrip(
         let area = panel
             .titled(&caption, ("sans-serif", 14).into_font().color(&BLACK))
             .map_err(text)?;
-        // Every panel has the same size, so one window fits them all.
-        let window = window.get_or_insert_with(|| {
-            fit_window(plane, &ep.frames, style.plot_px(area.dim_in_pixel()))
-        });
-        draw_panel(&area, plane, window, ep, index, &style)?;
+        draw(&area, index)?;
     }
     root.present().map_err(text)
 }

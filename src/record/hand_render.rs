@@ -10,9 +10,9 @@
 //! The filmstrip keeps its size with a [`HAND_FILMSTRIP_COLUMNS`] x
 //! [`HAND_FILMSTRIP_ROWS`] grid of wide panels, each holding both views.
 
-use super::action_bars::{draw_action_bars, draw_legend, ActionBars, FRAME_BARS_PX, PANEL_BARS_PX};
+use super::action_bars::FRAME_BARS_PX;
 use super::hand_scene::unit_quat;
-use super::render::{text, FILMSTRIP_SIZE_PX, FILMSTRIP_TITLE_PX, FRAME_SIZE_PX};
+use super::render::{text, FRAME_SIZE_PX};
 use super::view::{bounds_scale, box_outline, obstacle_outline, window_at, Plane, Window};
 use super::{EpisodeRecording, HandFrame, ObstaclePose, Recording, SceneFrame};
 use nalgebra as na;
@@ -342,51 +342,14 @@ pub(crate) fn draw_hand_filmstrip(
     ep: &EpisodeRecording,
     path: &Path,
 ) -> Result<(), String> {
-    let root = BitMapBackend::new(path, FILMSTRIP_SIZE_PX).into_drawing_area();
-    root.fill(&WHITE).map_err(text)?;
-    let indices = super::filmstrip::panel_indices(
-        ep.frames.len(),
-        HAND_FILMSTRIP_COLUMNS * HAND_FILMSTRIP_ROWS,
-    );
-    let last_t = ep.frames.last().map_or(0.0, |f| f.time_s);
-    let title = format!(
-        "{}  N={}  episode {}: {} of {} steps, t = 0 to {:.2} s; left from above, right from the side",
-        rec.task,
-        rec.segments,
-        ep.episode,
-        indices.len(),
-        ep.frames.len(),
-        last_t
-    );
-    let (title_band, grid) = root.split_vertically(FILMSTRIP_TITLE_PX);
-    title_band
-        .titled(&title, ("sans-serif", 20).into_font().color(&BLACK))
-        .map_err(text)?;
-    let has_applied = ep
-        .states
-        .iter()
-        .all(|s| s.applied_action.len() == s.action.len());
-    let (band_w, _) = title_band.dim_in_pixel();
-    draw_legend(&title_band, (band_w as i32 - 100, 4), has_applied)?;
-    let panels = grid.split_evenly((HAND_FILMSTRIP_ROWS, HAND_FILMSTRIP_COLUMNS));
+    let layout = super::filmstrip::Layout {
+        grid: (HAND_FILMSTRIP_ROWS, HAND_FILMSTRIP_COLUMNS),
+        title_note: "; left from above, right from the side",
+        title_font_px: 20,
+        legend_from_right_px: 100,
+    };
     let mut windows = None;
-    for (panel, &index) in panels.iter().zip(&indices) {
-        let state = &ep.states[index];
-        let caption = format!("step {}  t = {:.2} s", state.step, ep.frames[index].time_s);
-        let (panel_w, panel_h) = panel.dim_in_pixel();
-        let (panel, strip) = panel.split_horizontally(panel_w.saturating_sub(PANEL_BARS_PX));
-        let (left_px, top_px) = strip.get_base_pixel();
-        let bars = ActionBars {
-            left_px,
-            top_px,
-            size_px: (PANEL_BARS_PX.min(panel_w), panel_h),
-            actuators: state.action.len(),
-            labelled: false,
-        };
-        draw_action_bars(&strip, &bars, state)?;
-        let area = panel
-            .titled(&caption, ("sans-serif", 14).into_font().color(&BLACK))
-            .map_err(text)?;
+    super::filmstrip::draw_panels(rec, ep, path, &layout, |area, index| {
         let hand = ep.frames[index]
             .hand
             .as_ref()
@@ -396,7 +359,6 @@ pub(crate) fn draw_hand_filmstrip(
             let (w, h) = area.dim_in_pixel();
             fit_views(&ep.frames, PANEL_STYLE.plot_px((w / 2, h)))
         });
-        draw_views(&area, windows, hand, &PANEL_STYLE)?;
-    }
-    root.present().map_err(text)
+        draw_views(area, windows, hand, &PANEL_STYLE)
+    })
 }
