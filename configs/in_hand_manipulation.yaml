@@ -35,9 +35,10 @@ physics:
   jacobian: auto                 # dense | sparse | auto (MuJoCo: dense below 60 dofs)
   spring_midpoint: 0.3           # c: Euler's spring acts at (1-c) q_k + c q_k+1 (hinge damping
                                  # + c dt stiffness; vanishes as dt -> 0); the auto table assumes 0.3
-  resting_solver: cg             # solver while only the cube rests on the palm's ring (the fingers touch
-                                 # nothing): CG, no nv x nv Hessian to factorize (1.15-1.47x env steps/s,
-                                 # the step judge's figures unchanged; experiments/speed/in_hand_env.sh)
+  resting_solver: null           # one solver throughout. CG while only the cube rests on the palm's ring
+                                 # is 1.15-1.47x faster (experiments/speed/in_hand_env.sh) and as faithful,
+                                 # but recording's mj_forward then moves the trajectory beyond rounding
+                                 # (python/tests/test_parity.py: 2e-9 in a reward within 2 episodes)
   fold_damping: true             # fold the hinge damping into the mass matrix the contacts are solved
                                  # with (Euler's implicit damping in the contact law too), as pushing does
 

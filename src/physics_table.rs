@@ -137,9 +137,8 @@ const OBSTACLE_TABLE: [(usize, f64); 6] = [
 /// 0.038 / 0.147, 0.127 / 0.210; N=10 0.069 / 0.384, 0.035 / 0.140,
 /// 0.107 / 0.209; N=20 0.069 / 0.384, 0.035 / 0.143, 0.109 / 0.214; seeds
 /// 20-22 at N=5 and 10: fingers max 0.281 / 0.280 mm. 5 ms fails (fingers
-/// max 0.565 mm at N=5). With the default CG while only the cube rests on
-/// the palm (`physics.resting_solver`) and with Newton throughout, the same
-/// figures to the printed digits. `fidelity --task in_hand_manipulation
+/// max 0.565 mm at N=5). With CG while only the cube rests on the palm
+/// (`physics.resting_solver: cg`) the same figures to the printed digits. `fidelity --task in_hand_manipulation
 /// --segments N --dt S`.
 const IN_HAND_TABLE: [(usize, f64); 6] = [
     (1, PUSH_DT_S),

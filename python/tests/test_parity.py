@@ -102,16 +102,15 @@ def test_plain_env_matches_the_cli_to_rounding(cli_bin, tmp_path, task, segments
     # recording runs leaves the solver's warm start alone (else a resting
     # PGS solve from another start differs by 1e-4); what it refreshes
     # still feeds pushing's contact solve in the last bits (measured: 1.5e-11
-    # over 2 episodes; the obstacle's contacts likewise; the hand's, whose
-    # cube rests under an iterative CG solve, 3e-12 in a reward of 0.2 and
+    # over 2 episodes; the obstacle's contacts likewise; the hand's measured
     # 0 in its float32 observations). Reaching has no contacts and is
-    # unchanged bit for bit. Rewards are held to the observations' 1e-9.
+    # unchanged bit for bit.
     seed = 7
     rec = cli_export(cli_bin, tmp_path, task, segments, episodes=2, seed=seed)
     worst = 0.0
     for obs, reward, done, _, ep, t in replay(make(task, segments), rec, seed):
         worst = max(worst, float(np.abs(obs - ep["observations"][t]).max()))
-        assert reward == pytest.approx(ep["rewards"][t], rel=1e-12, abs=1e-9)
+        assert reward == pytest.approx(ep["rewards"][t], rel=1e-12, abs=1e-12)
         assert done == (t == len(ep["actions"]) - 1)
     if task == "planar_reach":
         assert worst == 0.0
