@@ -194,7 +194,7 @@ impl EnvModel {
         } else {
             Vec::new()
         };
-        let first_frame_prefix = &arms[0].1;
+        let first_prefix = &arms[0].1;
 
         let mut data = Data::new(model.clone())?;
         data.forward()?;
@@ -215,8 +215,8 @@ impl EnvModel {
             arm_dof: hinge_dof[0],
             hinge_count: hinge_qpos.len(),
             ctrl_index,
-            tip_site: model.site(&format!("{first_frame_prefix}tip"))?,
-            base_body: model.body(&format!("{first_frame_prefix}base"))?,
+            tip_site: model.site(&format!("{first_prefix}tip"))?,
+            base_body: model.body(&format!("{first_prefix}base"))?,
             arm_bodies,
             torque_step_n_m: max_torque_n_m
                 .iter()
