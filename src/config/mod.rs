@@ -351,6 +351,27 @@ mod tests {
     }
 
     #[test]
+    fn an_arm_the_task_cannot_observe_is_refused_naming_the_field() {
+        let side = "arm:\n  side_axis:\n    bending_stiffness_n_m2: 0.001\n    max_bend_rad: 1.0\nphysics:\n  physics_dt_s: 0.005\n";
+        let e = Config::from_yaml_over_defaults(TaskKind::PlanarReach, side, "t").unwrap_err();
+        assert!(e.to_string().contains("arm.side_axis"), "{e}");
+        let e = Config::from_yaml_over_defaults(
+            TaskKind::InHandManipulation,
+            "arm:\n  side_axis: null\n",
+            "t",
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("arm.side_axis"), "{e}");
+        let e = Config::from_yaml_over_defaults(
+            TaskKind::InHandManipulation,
+            "arm:\n  actuators: 2\n",
+            "t",
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("arm.actuators"), "{e}");
+    }
+
+    #[test]
     fn partial_files_override_only_their_fields() {
         let c = Config::from_yaml_over_defaults(
             TaskKind::BlockPush,

@@ -97,9 +97,52 @@ impl Config {
         Ok(())
     }
 
+    /// The arm the task's observation is written for: a planar task's
+    /// backbone is a plane curve (no side axis, no neutral-axis offset, which
+    /// its 2D kinematics leave out); the hand's fingers are one actuator
+    /// with a side axis each.
+    fn check_arm_shape(&self) -> Result<(), ConfigError> {
+        if self.task.is_3d() {
+            if self.arm.actuators != 1 {
+                return Err(out_of_range(
+                    "arm.actuators",
+                    self.arm.actuators,
+                    "1 (a finger of in_hand_manipulation is one actuator)",
+                ));
+            }
+            if self.arm.side_axis.is_none() {
+                return Err(out_of_range(
+                    "arm.side_axis",
+                    "null",
+                    "a side axis (in_hand_manipulation's fingers bend about two axes)",
+                ));
+            }
+        } else {
+            if self.arm.side_axis.is_some() {
+                return Err(out_of_range(
+                    "arm.side_axis",
+                    "a side axis",
+                    format!(
+                        "null on {} (a planar task's arm bends in its plane)",
+                        self.task
+                    ),
+                ));
+            }
+            if self.arm.neutral_axis_offset_m != 0.0 {
+                return Err(out_of_range(
+                    "arm.neutral_axis_offset_m",
+                    self.arm.neutral_axis_offset_m,
+                    format!("0 on {} (its planar backbone has no offset)", self.task),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// Checks every range; the error names the field.
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.arm.validate()?;
+        self.check_arm_shape()?;
         let p = &self.physics;
         let e = &self.env;
         if !(e.action_time_s > 0.0 && e.action_time_s <= 1.0) {
