@@ -35,10 +35,10 @@ physics:
   jacobian: auto                 # dense | sparse | auto (MuJoCo: dense below 60 dofs)
   spring_midpoint: 0.3           # c: Euler's spring acts at (1-c) q_k + c q_k+1 (hinge damping
                                  # + c dt stiffness; vanishes as dt -> 0); the auto table assumes 0.3
-  resting_solver: null           # one solver throughout. CG while only the cube rests on the palm's ring
-                                 # is 1.15-1.47x faster (experiments/speed/in_hand_env.sh) and as faithful,
-                                 # but recording's mj_forward then moves the trajectory beyond rounding
-                                 # (python/tests/test_parity.py: 2e-9 in a reward within 2 episodes)
+  resting_solver: null           # the solver of resting-only steps when resting_island is false
+  resting_island: true           # while no finger touches the cube, its resting contacts are solved over
+                                 # its 6 dofs alone (the same problem to solver_tolerance, without the
+                                 # whole hand's nv x nv Hessian: experiments/speed/in_hand_env.sh)
   fold_damping: true             # fold the hinge damping into the mass matrix the contacts are solved
                                  # with (Euler's implicit damping in the contact law too), as pushing does
 

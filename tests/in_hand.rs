@@ -272,3 +272,108 @@ fn three_seconds_of_random_actions_stay_finite_at_every_committed_n() {
         assert!(obs.iter().all(|x| x.is_finite()), "N={n}");
     }
 }
+
+#[test]
+fn the_cube_solved_alone_while_it_only_rests_moves_as_under_the_whole_hands_solve() {
+    // physics.resting_island (the default) solves the cube's resting
+    // contacts over its 6 dofs alone while no finger touches it; the whole
+    // hand's Newton solve of the same problem is the reference. Two
+    // episodes of random actions (every one touches and moves the cube).
+    let alone_config = Config::default_for(TASK);
+    assert!(alone_config.physics.resting_island);
+    let mut whole_config = alone_config.clone();
+    whole_config.physics.resting_island = false;
+    alone_config.validate().unwrap();
+    for n in [2, 10] {
+        let alone = EnvModel::build(&alone_config, n).unwrap();
+        let whole = EnvModel::build(&whole_config, n).unwrap();
+        assert!(alone.model.has_resting_island() && !whole.model.has_resting_island());
+        let mut envs = [
+            Env::new(alone.clone(), 3, 0).unwrap(),
+            Env::new(whole, 3, 0).unwrap(),
+        ];
+        let mut obs = [vec![0.0f32; alone.obs_dim()], vec![0.0f32; alone.obs_dim()]];
+        let mut fin = obs.clone();
+        for (env, o) in envs.iter_mut().zip(&mut obs) {
+            env.reset(o).unwrap();
+        }
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let (mut worst_m, mut cube_moved_m) = (0.0f64, 0.0f64);
+        let cube = alone.model.jnt_qposadr(alone.model.joint("cube").unwrap());
+        let start = envs[1].data().qpos()[cube..cube + 3].to_vec();
+        for _ in 0..200 {
+            let a: Vec<f32> = (0..8).map(|_| rng.gen_range(-1.0..=1.0)).collect();
+            let mut infos = Vec::new();
+            for ((env, o), f) in envs.iter_mut().zip(&mut obs).zip(&mut fin) {
+                infos.push(env.step(&a, o, f).unwrap());
+            }
+            assert_eq!(infos[0].done(), infos[1].done(), "N={n}");
+            let (qa, qw) = (envs[0].data().qpos(), envs[1].data().qpos());
+            for k in 0..3 {
+                worst_m = worst_m.max((qa[cube + k] - qw[cube + k]).abs());
+                if !infos[1].done() {
+                    cube_moved_m = cube_moved_m.max((qw[cube + k] - start[k]).abs());
+                }
+            }
+            for (x, y) in envs[0].points_m().iter().zip(envs[1].points_m()) {
+                for k in 0..3 {
+                    worst_m = worst_m.max((x[k] - y[k]).abs());
+                }
+            }
+        }
+        assert!(
+            cube_moved_m > 1e-3,
+            "N={n}: the fingers never moved the cube"
+        );
+        assert!(worst_m < 1e-9, "N={n}: {worst_m} m apart");
+        eprintln!("N={n}: cube and finger points within {worst_m:.2e} m");
+    }
+}
+
+#[test]
+fn an_island_unlike_the_scene_is_refused_naming_what_differs() {
+    use complexity_curriculum::mujoco::Model;
+    let config = Config::default_for(TASK);
+    let xml = complexity_curriculum::scene::scene_xml(&config, 2).unwrap();
+    let (island, joint) = complexity_curriculum::scene::island_xml(&config, 2)
+        .unwrap()
+        .unwrap();
+    let full = Model::from_xml(&xml).unwrap();
+    let ring = (full.geom("palm_ring0").unwrap(), 8);
+    let cube = full.joint(joint).unwrap();
+    // The generated island matches.
+    let mut ok = Model::from_xml(&xml).unwrap();
+    ok.set_resting_island(Model::from_xml(&island).unwrap(), cube, ring)
+        .unwrap();
+    assert!(ok.has_resting_island());
+    // A heavier cube, another timestep, a missing pair: each refused.
+    let mass = regex_free_replace(
+        &island,
+        "<inertial pos=\"0 0 0\" mass=\"",
+        "<inertial pos=\"0 0 0\" mass=\"1",
+    );
+    let timestep = regex_free_replace(&island, "timestep=\"", "timestep=\"1");
+    let first_pair = island.find("<pair").unwrap();
+    let end = first_pair + island[first_pair..].find("/>").unwrap() + 2;
+    let no_pair = format!("{}{}", &island[..first_pair], &island[end..]);
+    for (edited, says) in [
+        (mass, "inertia differs"),
+        (timestep, "<option> differs"),
+        (no_pair, "is not in the island"),
+    ] {
+        let mut m = Model::from_xml(&xml).unwrap();
+        let err = m
+            .set_resting_island(Model::from_xml(&edited).unwrap(), cube, ring)
+            .err()
+            .unwrap_or_else(|| panic!("an island with {says} was accepted"))
+            .to_string();
+        assert!(err.contains(says), "{err}");
+        assert!(!m.has_resting_island());
+    }
+}
+
+/// `text` with the first `from` replaced by `to` (which must change it).
+fn regex_free_replace(text: &str, from: &str, to: &str) -> String {
+    assert!(text.contains(from), "no {from}");
+    text.replacen(from, to, 1)
+}

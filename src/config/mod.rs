@@ -87,8 +87,9 @@ const LEGACY_SECTIONS: [(&str, &str); 1] = [("contact", "{skin_spheres: 0, timec
 
 /// Fields added to an existing section since, with the value a run folder
 /// that lacks them trained with (section, field, value).
-const LEGACY_FIELDS: [(&str, &str, &str); 2] = [
+const LEGACY_FIELDS: [(&str, &str, &str); 3] = [
     ("physics", "resting_solver", "null"),
+    ("physics", "resting_island", "false"),
     ("physics", "fold_damping", "false"),
 ];
 

@@ -118,6 +118,16 @@ impl Config {
                 ));
             }
         } else {
+            if self.physics.resting_island {
+                return Err(out_of_range(
+                    "physics.resting_island",
+                    "true",
+                    format!(
+                        "false on {} (only in_hand_manipulation's cube has a resting island)",
+                        self.task
+                    ),
+                ));
+            }
             if self.arm.side_axis.is_some() {
                 return Err(out_of_range(
                     "arm.side_axis",

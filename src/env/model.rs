@@ -6,7 +6,7 @@ use crate::arm::{uniform_fractions, Axis, Backbone, Backbone3, Discretization};
 use crate::config::Config;
 use crate::error::{Error, Result};
 use crate::mujoco::{Data, Integrator, MjError, Model, SiteId, StepOptions};
-use crate::scene::scene_xml;
+use crate::scene::{island_xml, scene_xml};
 use crate::task::in_hand::FINGER_POINTS;
 use crate::task::{Task, TaskKind, BACKBONE_POINTS};
 use std::sync::Arc;
@@ -151,6 +151,19 @@ impl EnvModel {
                 resting,
                 fold_contacts: p.fold_damping,
             })?;
+            if p.resting_island {
+                let (island, joint) = island_xml(config, segments)?.ok_or_else(|| {
+                    Error::Mujoco(MjError::Invalid(format!(
+                        "physics.resting_island: {} has no resting island",
+                        config.task
+                    )))
+                })?;
+                let geoms = resting_geoms(&model).ok_or_else(|| {
+                    Error::Mujoco(MjError::Invalid("no resting geoms in the scene".into()))
+                })?;
+                let joint = model.joint(joint)?;
+                model.set_resting_island(Model::from_xml(&island)?, joint, geoms)?;
+            }
         }
         let model = Arc::new(model);
         let disc = config.arm.discretize(segments)?;

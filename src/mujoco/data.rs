@@ -86,6 +86,9 @@ pub struct Contact {
 pub struct Data {
     ptr: NonNull<ffi::mjData>,
     model: Arc<Model>,
+    /// Scratch state of the model's resting island, when it has one (no
+    /// state of its own: every step that uses it fills it from `ptr`).
+    island: Option<NonNull<ffi::mjData>>,
 }
 
 // SAFETY: an mjData is plain memory owned by this value; MuJoCo keeps no
@@ -95,6 +98,10 @@ unsafe impl Send for Data {}
 
 impl Drop for Data {
     fn drop(&mut self) {
+        if let Some(island) = self.island {
+            // SAFETY: ours, made by mj_makeData, freed once.
+            unsafe { ffi::mj_deleteData(island.as_ptr()) }
+        }
         // SAFETY: we own the pointer, created by mj_makeData, freed once.
         unsafe { ffi::mj_deleteData(self.ptr.as_ptr()) }
     }
@@ -129,7 +136,25 @@ impl Data {
             call: "mj_makeData",
             message: "allocation failed".into(),
         })?;
-        Ok(Data { ptr, model })
+        let mut data = Data {
+            ptr,
+            model,
+            island: None,
+        };
+        if let StepPlan::Written {
+            island: Some((island, _, _)),
+            ..
+        } = data.model.step_plan()
+        {
+            let mut out: *mut ffi::mjData = std::ptr::null_mut();
+            // SAFETY: valid island model; out is written by the shim.
+            let rc = unsafe { ffi::ccmj_make_data(island.model.as_ptr(), &mut out) };
+            if rc != 0 {
+                return Err(runtime_error("mj_makeData"));
+            }
+            data.island = NonNull::new(out);
+        }
+        Ok(data)
     }
 
     /// The model this data simulates.
@@ -184,8 +209,10 @@ impl Data {
         let n = i32::try_from(n).map_err(|_| MjError::Invalid("too many steps".into()))?;
         match self.model.step_plan() {
             StepPlan::MjStep => self.mj_step_n(n as usize),
-            StepPlan::Written { fold, free, .. } => {
-                let (twin, resting, count) = match free {
+            StepPlan::Written {
+                fold, free, island, ..
+            } => {
+                let (twin, mut resting, mut count) = match free {
                     Some((twin, geom, count)) => (
                         twin.as_ptr() as *const ffi::mjModel,
                         geom.0 as i32,
@@ -193,12 +220,32 @@ impl Data {
                     ),
                     None => (std::ptr::null(), -1, 0),
                 };
+                let island = match (island, self.island) {
+                    (Some((island, geom, n)), Some(scratch)) => {
+                        resting = geom.0 as i32;
+                        count = *n as i32;
+                        Some(ffi::ccmj_island {
+                            m: island.model.as_ptr(),
+                            d: scratch.as_ptr(),
+                            qposadr: island.qposadr as i32,
+                            dofadr: island.dofadr as i32,
+                            nq: island.model.nq() as i32,
+                            nv: island.model.nv() as i32,
+                        })
+                    }
+                    _ => None,
+                };
+                let island_ptr = island
+                    .as_ref()
+                    .map_or(std::ptr::null(), |i| i as *const ffi::ccmj_island);
                 let fold = i32::from(*fold);
-                // SAFETY: valid model, twin (same sizes: a copy) and data
-                // pointers, exclusive access to data; the shim checked the
-                // model is eligible when the plan was set.
+                // SAFETY: valid model, twin (same sizes: a copy), island
+                // (its model checked against this one, its scratch data
+                // ours alone) and data pointers, exclusive access to data;
+                // the shim checked the model is eligible when the plan was
+                // set.
                 self.guarded("mj_step", |m, d| unsafe {
-                    ffi::ccmj_euler_step_n(m, twin, resting, count, fold, d, n)
+                    ffi::ccmj_euler_step_n(m, twin, resting, count, island_ptr, fold, d, n)
                 })
             }
         }

@@ -70,9 +70,23 @@ pub(super) enum StepPlan {
         fold: bool,
         /// The solver twin and the resting geoms (first, count), when set.
         free: Option<(NonNull<ffi::mjModel>, GeomId, usize)>,
+        /// The resting body solved alone, and its resting geoms.
+        island: Option<(Island, GeomId, usize)>,
         /// Whether this is `mj_step` exactly (bit for bit).
         exact: bool,
     },
+}
+
+/// A body that rests alone on static geoms (the cube on the palm's ring),
+/// as its own model: while every contact is on those geoms its contacts are
+/// solved over its dofs alone ([`Model::set_resting_island`]).
+#[derive(Debug)]
+pub(super) struct Island {
+    /// The body and what it rests on, nothing else.
+    pub(super) model: Box<Model>,
+    /// Where the body's joint sits in the full model's qpos and qvel.
+    pub(super) qposadr: usize,
+    pub(super) dofadr: usize,
 }
 
 /// Options of the Euler step [`super::Data::step`] takes (see `shim.c`,
@@ -198,6 +212,7 @@ impl Model {
                     StepPlan::Written {
                         fold: true,
                         free: None,
+                        island: None,
                         exact: true,
                     }
                 } else {
@@ -290,7 +305,12 @@ impl Model {
         let new = if !fold && free.is_none() {
             StepPlan::MjStep
         } else {
-            StepPlan::Written { fold, free, exact }
+            StepPlan::Written {
+                fold,
+                free,
+                island: None,
+                exact,
+            }
         };
         let old = std::mem::replace(&mut self.step, new);
         if let StepPlan::Written {
@@ -303,6 +323,97 @@ impl Model {
             unsafe { ffi::mj_deleteModel(twin.as_ptr()) }
         }
         Ok(())
+    }
+
+    /// Solves `joint`'s body alone while every contact is on the geoms
+    /// `first..first + count` (what it rests on, which nothing else
+    /// touches): `island` is that body and those geoms as their own model,
+    /// checked to match this one in everything the solve reads. The arm's
+    /// constraint-free acceleration and the island's constrained one are
+    /// then the whole scene's solve (M is block diagonal over kinematic
+    /// trees and every row is the island's), to the solver's tolerance,
+    /// without factorizing the whole nv x nv Hessian. Call after
+    /// [`Model::set_step_options`], which drops it.
+    pub fn set_resting_island(
+        &mut self,
+        island: Model,
+        joint: JointId,
+        resting: (GeomId, usize),
+    ) -> Result<(), MjError> {
+        let (first, count) = resting;
+        if count == 0 || first.index() + count > self.ngeom() || joint.index() >= self.njnt() {
+            return Err(MjError::Invalid(format!(
+                "resting geoms {}..{} of {}, joint {} of {}",
+                first.index(),
+                first.index() + count,
+                self.ngeom(),
+                joint.index(),
+                self.njnt()
+            )));
+        }
+        // SAFETY: a valid model, only read.
+        if unsafe { ffi::ccmj_island_eligible(self.as_ptr()) } != 1 {
+            return Err(MjError::Invalid(
+                "a resting island needs Euler and constraint rows from contacts alone".into(),
+            ));
+        }
+        let mut err = vec![0 as std::os::raw::c_char; 512];
+        // SAFETY: both models valid; the island is ours alone (by value) and
+        // only its meaninertia is written; err has the length we pass.
+        let rc = unsafe {
+            ffi::ccmj_island_prepare(
+                self.as_ptr(),
+                island.ptr.as_ptr(),
+                joint.index() as i32,
+                err.as_mut_ptr(),
+                err.len() as i32,
+            )
+        };
+        if rc != 0 {
+            // SAFETY: the shim NUL-terminates err.
+            let msg = unsafe { std::ffi::CStr::from_ptr(err.as_ptr()) }.to_string_lossy();
+            return Err(MjError::Invalid(format!("resting island: {msg}")));
+        }
+        let entry = (
+            Island {
+                model: Box::new(island),
+                qposadr: self.jnt_qposadr(joint),
+                dofadr: self.jnt_dofadr(joint),
+            },
+            first,
+            count,
+        );
+        match &mut self.step {
+            StepPlan::Written {
+                island: slot,
+                exact,
+                ..
+            } => {
+                *slot = Some(entry);
+                *exact = false;
+            }
+            StepPlan::MjStep => {
+                self.step = StepPlan::Written {
+                    fold: false,
+                    free: None,
+                    island: Some(entry),
+                    exact: false,
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Whether a body is solved alone while it only rests
+    /// ([`Model::set_resting_island`]).
+    pub fn has_resting_island(&self) -> bool {
+        matches!(
+            self.step,
+            StepPlan::Written {
+                island: Some(_),
+                ..
+            }
+        )
     }
 
     pub(crate) fn raw(&self) -> &ffi::mjModel {

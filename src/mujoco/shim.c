@@ -168,33 +168,10 @@ static int ccmj_only_resting_contacts(const mjData* d, int resting, int count) {
   return 1;
 }
 
-// mj_step with Euler, written out with 2.2.2's public calls in mj_step's
-// order (mj_step / mj_forward / mj_fwdPosition / mj_Euler), with two
-// options:
-// - fold: M + h diag(damping) is written into qM before its factorization,
-//   so mj_fwdAcceleration's solve yields Euler's implicit qacc directly and
-//   the step needs one factorization where mj_step makes two (mj_forward's
-//   of M, mj_Euler's of M + h diag(damping)). On a scene without
-//   constraints this is mj_step exactly. With contacts the constraint
-//   solver then works with the damped arm's M + h diag(damping) while the
-//   contacts' regularization stays MuJoCo's (from body_invweight0, the
-//   undamped mass at qpos0): the implicit damping applied to the soft
-//   contact law too, where mj_step solves the contacts for M and damps the
-//   result afterwards (the Rust side's StepOptions::fold_contacts).
-// - free_m (may be NULL): while every contact is a resting one on the
-//   geoms `resting`..`resting + resting_count`, the constraints are solved with free_m, the same model with
-//   another solver (PGS: the block's resting contacts alone converge in a
-//   few sweeps, where Newton factorizes the whole nv x nv Hessian). Both
-//   solve the same problem to the model's tolerance.
-// qM and qacc afterwards hold what this step used.
-static void ccmj_euler_step(const mjModel* m, const mjModel* free_m, int resting,
-                            int resting_count, int fold, mjData* d) {
+// mj_fwdPosition's stages up to collision: kinematics, the mass matrix
+// (the damping folded in when asked) and its factorization, collision.
+static void ccmj_position_front(const mjModel* m, mjData* d, int fold) {
   const mjtNum h = m->opt.timestep;
-  CCMJ_TM_START(t_step);
-  mj_checkPos(m, d);
-  mj_checkVel(m, d);
-  CCMJ_TM_START(t_forward);
-  CCMJ_TM_START(t_position);
   CCMJ_TM_START(t);
   mj_kinematics(m, d);
   mj_comPos(m, d);
@@ -210,19 +187,245 @@ static void ccmj_euler_step(const mjModel* m, const mjModel* free_m, int resting
   t = mjcb_time ? mjcb_time() : 0;
   mj_collision(m, d);
   CCMJ_TM_END(t, mjTIMER_POS_COLLISION);
-  t = mjcb_time ? mjcb_time() : 0;
+}
+
+// mj_forward's stages after collision, with `solver_m` (m or its solver
+// twin) for the constraint projection and solve.
+static void ccmj_forward_back(const mjModel* m, const mjModel* solver_m, mjData* d) {
+  CCMJ_TM_START(t);
   mj_makeConstraint(m, d);
   mj_transmission(m, d);
   CCMJ_TM_END(t, mjTIMER_POS_MAKE);
-  const mjModel* solver_m = (free_m && ccmj_only_resting_contacts(d, resting, resting_count)) ? free_m : m;
   t = mjcb_time ? mjcb_time() : 0;
   mj_projectConstraint(solver_m, d);
   CCMJ_TM_END(t, mjTIMER_POS_PROJECT);
-  CCMJ_TM_END(t_position, mjTIMER_POSITION);
   mj_fwdVelocity(m, d);
   mj_fwdActuation(m, d);
   mj_fwdAcceleration(m, d);
   mj_fwdConstraint(solver_m, d);
+}
+
+int ccmj_island_eligible(const mjModel* m) {
+  // Every constraint row must come from a contact: a joint limit, an
+  // equality or a friction loss on the arm would have to be solved with it.
+  if (!ccmj_euler_step_eligible(m)) return 0;
+  if (m->neq > 0) return 0;
+  for (int i = 0; i < m->njnt; i++)
+    if (m->jnt_limited[i]) return 0;
+  for (int i = 0; i < m->ntendon; i++)
+    if (m->tendon_limited[i] || m->tendon_frictionloss[i] > 0) return 0;
+  for (int i = 0; i < m->nv; i++)
+    if (m->dof_frictionloss[i] > 0) return 0;
+  return 1;
+}
+
+#define CCMJ_ISLAND_FAIL(...)                     \
+  do {                                            \
+    snprintf(err, (size_t)errlen, __VA_ARGS__);   \
+    return 1;                                     \
+  } while (0)
+
+static int ccmj_same(const mjtNum* a, const mjtNum* b, int n) {
+  for (int i = 0; i < n; i++)
+    if (mju_abs(a[i] - b[i]) > 1e-12 * (1 + mju_abs(a[i]))) return 0;
+  return 1;
+}
+
+// The geom of `full` named as island geom `g`, or -1.
+static int ccmj_full_geom(const mjModel* full, const mjModel* island, int g) {
+  const char* name = mj_id2name(island, mjOBJ_GEOM, g);
+  return name ? mj_name2id(full, mjOBJ_GEOM, name) : -1;
+}
+
+int ccmj_island_prepare(const mjModel* full, mjModel* island, int full_joint, char* err,
+                        int errlen) {
+  if (full_joint < 0 || full_joint >= full->njnt) CCMJ_ISLAND_FAIL("no joint %d", full_joint);
+  const int body = full->jnt_bodyid[full_joint];
+  const char* body_name = mj_id2name(full, mjOBJ_BODY, body);
+  if (!body_name) CCMJ_ISLAND_FAIL("the island's body has no name");
+  // One body with one joint, its own kinematic tree in the full model.
+  if (full->body_parentid[body] != 0 || full->body_jntnum[body] != 1)
+    CCMJ_ISLAND_FAIL("body %s is not a root body with one joint", body_name);
+  for (int b = 1; b < full->nbody; b++)
+    if (b != body && full->body_rootid[b] == body)
+      CCMJ_ISLAND_FAIL("body %s carries other bodies", body_name);
+  if (island->njnt != 1 || island->nv > 6 || island->nu > 0 || island->neq > 0)
+    CCMJ_ISLAND_FAIL("the island model must be one body with one joint and no actuators");
+  const int ib = island->jnt_bodyid[0];
+  const char* ib_name = mj_id2name(island, mjOBJ_BODY, ib);
+  if (!ib_name || strcmp(ib_name, body_name) != 0)
+    CCMJ_ISLAND_FAIL("the island's moving body is not %s", body_name);
+  if (island->jnt_type[0] != full->jnt_type[full_joint] ||
+      island->nv != full->body_dofnum[body])
+    CCMJ_ISLAND_FAIL("the island's joint differs from %s's", body_name);
+  if (!ccmj_same(&island->body_mass[ib], &full->body_mass[body], 1) ||
+      !ccmj_same(island->body_inertia + 3 * ib, full->body_inertia + 3 * body, 3) ||
+      !ccmj_same(island->body_ipos + 3 * ib, full->body_ipos + 3 * body, 3) ||
+      !ccmj_same(island->body_iquat + 4 * ib, full->body_iquat + 4 * body, 4) ||
+      !ccmj_same(island->body_invweight0 + 2 * ib, full->body_invweight0 + 2 * body, 2))
+    CCMJ_ISLAND_FAIL("body %s's inertia differs in the island", body_name);
+  // The same physics options.
+  const mjOption* a = &full->opt;
+  const mjOption* o = &island->opt;
+  if (a->timestep != o->timestep || !ccmj_same(a->gravity, o->gravity, 3) ||
+      !ccmj_same(a->wind, o->wind, 3) || !ccmj_same(a->magnetic, o->magnetic, 3) ||
+      a->density != o->density || a->viscosity != o->viscosity || a->impratio != o->impratio ||
+      a->tolerance != o->tolerance || a->o_margin != o->o_margin ||
+      !ccmj_same(a->o_solref, o->o_solref, mjNREF) || !ccmj_same(a->o_solimp, o->o_solimp, mjNIMP) ||
+      a->integrator != o->integrator || a->collision != o->collision || a->cone != o->cone ||
+      a->solver != o->solver || a->iterations != o->iterations ||
+      a->noslip_iterations != o->noslip_iterations || a->disableflags != o->disableflags ||
+      a->enableflags != o->enableflags)
+    CCMJ_ISLAND_FAIL("the island's <option> differs from the scene's");
+  // Every island geom is the scene's, where the scene has it.
+  for (int g = 0; g < island->ngeom; g++) {
+    const int fg = ccmj_full_geom(full, island, g);
+    if (fg < 0) CCMJ_ISLAND_FAIL("island geom %d is not in the scene", g);
+    const int gb = island->geom_bodyid[g], fb = full->geom_bodyid[fg];
+    if ((gb == ib) != (fb == body) || (gb == 0) != (fb == 0) ||
+        island->geom_type[g] != full->geom_type[fg] ||
+        island->geom_condim[g] != full->geom_condim[fg] ||
+        !ccmj_same(island->geom_size + 3 * g, full->geom_size + 3 * fg, 3) ||
+        !ccmj_same(island->geom_pos + 3 * g, full->geom_pos + 3 * fg, 3) ||
+        !ccmj_same(island->geom_quat + 4 * g, full->geom_quat + 4 * fg, 4) ||
+        !ccmj_same(island->geom_friction + 3 * g, full->geom_friction + 3 * fg, 3) ||
+        !ccmj_same(island->geom_solref + mjNREF * g, full->geom_solref + mjNREF * fg, mjNREF) ||
+        !ccmj_same(island->geom_solimp + mjNIMP * g, full->geom_solimp + mjNIMP * fg, mjNIMP) ||
+        island->geom_margin[g] != full->geom_margin[fg] ||
+        island->geom_gap[g] != full->geom_gap[fg])
+      CCMJ_ISLAND_FAIL("geom %s differs in the island", mj_id2name(island, mjOBJ_GEOM, g));
+    if (island->geom_contype[g] != full->geom_contype[fg] ||
+        island->geom_conaffinity[g] != full->geom_conaffinity[fg])
+      CCMJ_ISLAND_FAIL("geom %s collides otherwise in the island",
+                       mj_id2name(island, mjOBJ_GEOM, g));
+  }
+  // Every island pair is the scene's, and the scene has no other pair
+  // between island geoms.
+  int matched = 0;
+  for (int p = 0; p < full->npair; p++) {
+    int found = -1;
+    for (int q = 0; q < island->npair && found < 0; q++)
+      if (ccmj_full_geom(full, island, island->pair_geom1[q]) == full->pair_geom1[p] &&
+          ccmj_full_geom(full, island, island->pair_geom2[q]) == full->pair_geom2[p])
+        found = q;
+    if (found < 0) {
+      // A scene pair between two island geoms must be the island's too.
+      const char* g1 = mj_id2name(full, mjOBJ_GEOM, full->pair_geom1[p]);
+      const char* g2 = mj_id2name(full, mjOBJ_GEOM, full->pair_geom2[p]);
+      if (g1 && g2 && mj_name2id(island, mjOBJ_GEOM, g1) >= 0 &&
+          mj_name2id(island, mjOBJ_GEOM, g2) >= 0)
+        CCMJ_ISLAND_FAIL("the scene's contact pair %s-%s is not in the island", g1, g2);
+      continue;
+    }
+    const int q = found;
+    if (island->pair_dim[q] != full->pair_dim[p] ||
+        !ccmj_same(island->pair_solref + mjNREF * q, full->pair_solref + mjNREF * p, mjNREF) ||
+        !ccmj_same(island->pair_solimp + mjNIMP * q, full->pair_solimp + mjNIMP * p, mjNIMP) ||
+        !ccmj_same(island->pair_friction + 5 * q, full->pair_friction + 5 * p, 5) ||
+        island->pair_margin[q] != full->pair_margin[p] || island->pair_gap[q] != full->pair_gap[p])
+      CCMJ_ISLAND_FAIL("contact pair %d differs in the island", q);
+    matched++;
+  }
+  if (matched != island->npair)
+    CCMJ_ISLAND_FAIL("%d of the island's %d contact pairs are in the scene", matched,
+                     island->npair);
+  // The solver's termination scales its cost by meaninertia * nv: the
+  // island's is set so it stops where the whole scene's solve would.
+  island->stat.meaninertia = full->stat.meaninertia * full->nv / island->nv;
+  return 0;
+}
+
+// The resting contacts solved on the island alone: the full model's step
+// up to the smooth acceleration without any constraint row (nothing touches
+// the arm, so the rows there would all be the island's), then the island's
+// own forward from the island body's state, its constrained acceleration
+// written back. With M block diagonal over kinematic trees and every row on
+// the island's dofs, the full problem separates: the arm's qacc is its
+// smooth one, the island's the small problem's, both to the tolerance.
+static void ccmj_forward_island(const mjModel* m, const ccmj_island* is, int fold, mjData* d) {
+  const mjModel* im = is->m;
+  mjData* id = is->d;
+  CCMJ_TM_START(t);
+  int ncon = d->ncon;
+  d->ncon = 0;
+  mj_makeConstraint(m, d);
+  d->ncon = ncon;
+  for (int i = 0; i < ncon; i++) d->contact[i].efc_address = -1;
+  mj_transmission(m, d);
+  CCMJ_TM_END(t, mjTIMER_POS_MAKE);
+  mj_fwdVelocity(m, d);
+  mj_fwdActuation(m, d);
+  mj_fwdAcceleration(m, d);
+  // mj_fwdConstraint without rows: qacc = qacc_smooth, warm start too; the
+  // island's warm start is what the last step left for its dofs.
+  mjtNum warm[6];
+  mju_copy(warm, d->qacc_warmstart + is->dofadr, is->nv);
+  mj_fwdConstraint(m, d);
+  t = mjcb_time ? mjcb_time() : 0;
+  mju_copy(id->qpos, d->qpos + is->qposadr, is->nq);
+  mju_copy(id->qvel, d->qvel + is->dofadr, is->nv);
+  mju_copy(id->qacc_warmstart, warm, is->nv);
+  id->time = d->time;
+  ccmj_position_front(im, id, fold);
+  ccmj_forward_back(im, im, id);
+  mju_copy(d->qacc + is->dofadr, id->qacc, is->nv);
+  mju_copy(d->qacc_warmstart + is->dofadr, id->qacc, is->nv);
+  mju_copy(d->qfrc_constraint + is->dofadr, id->qfrc_constraint, is->nv);
+  d->solver_iter = id->solver_iter;
+  CCMJ_TM_END(t, mjTIMER_CONSTRAINT);
+}
+
+// mj_step with Euler, written out with 2.2.2's public calls in mj_step's
+// order (mj_step / mj_forward / mj_fwdPosition / mj_Euler), with options:
+// - fold: M + h diag(damping) is written into qM before its factorization,
+//   so mj_fwdAcceleration's solve yields Euler's implicit qacc directly and
+//   the step needs one factorization where mj_step makes two (mj_forward's
+//   of M, mj_Euler's of M + h diag(damping)). On a scene without
+//   constraints this is mj_step exactly. With contacts the constraint
+//   solver then works with the damped arm's M + h diag(damping) while the
+//   contacts' regularization stays MuJoCo's (from body_invweight0, the
+//   undamped mass at qpos0): the implicit damping applied to the soft
+//   contact law too, where mj_step solves the contacts for M and damps the
+//   result afterwards (the Rust side's StepOptions::fold_contacts).
+// - free_m (may be NULL): while every contact is a resting one on the
+//   geoms `resting`..`resting + resting_count`, the constraints are solved with free_m, the same model with
+//   another solver (PGS: the block's resting contacts alone converge in a
+//   few sweeps, where Newton factorizes the whole nv x nv Hessian). Both
+//   solve the same problem to the model's tolerance.
+// - island (may be NULL; takes precedence over free_m): at such steps the
+//   resting body's contacts are solved over its own dofs alone
+//   (ccmj_forward_island).
+// qM and qacc afterwards hold what this step used.
+static void ccmj_euler_step(const mjModel* m, const mjModel* free_m, int resting,
+                            int resting_count, const ccmj_island* island, int fold,
+                            mjData* d) {
+  const mjtNum h = m->opt.timestep;
+  CCMJ_TM_START(t_step);
+  mj_checkPos(m, d);
+  mj_checkVel(m, d);
+  CCMJ_TM_START(t_forward);
+  CCMJ_TM_START(t_position);
+  ccmj_position_front(m, d, fold);
+  const int only_resting =
+      resting >= 0 && ccmj_only_resting_contacts(d, resting, resting_count);
+  if (island && only_resting) {
+    CCMJ_TM_END(t_position, mjTIMER_POSITION);
+    ccmj_forward_island(m, island, fold, d);
+  } else {
+    const mjModel* solver_m = (free_m && only_resting) ? free_m : m;
+    CCMJ_TM_START(t);
+    mj_makeConstraint(m, d);
+    mj_transmission(m, d);
+    CCMJ_TM_END(t, mjTIMER_POS_MAKE);
+    t = mjcb_time ? mjcb_time() : 0;
+    mj_projectConstraint(solver_m, d);
+    CCMJ_TM_END(t, mjTIMER_POS_PROJECT);
+    CCMJ_TM_END(t_position, mjTIMER_POSITION);
+    mj_fwdVelocity(m, d);
+    mj_fwdActuation(m, d);
+    mj_fwdAcceleration(m, d);
+    mj_fwdConstraint(solver_m, d);
+  }
   CCMJ_TM_END(t_forward, mjTIMER_FORWARD);
   mj_checkAcc(m, d);
   if (fold) {
@@ -236,9 +439,9 @@ static void ccmj_euler_step(const mjModel* m, const mjModel* free_m, int resting
 }
 
 int ccmj_euler_step_n(const mjModel* m, const mjModel* free_m, int resting, int resting_count,
-                      int fold, mjData* d, int n) {
+                      const ccmj_island* island, int fold, mjData* d, int n) {
   CCMJ_GUARDED(for (int i = 0; i < n; i++)
-                   ccmj_euler_step(m, free_m, resting, resting_count, fold, d));
+                   ccmj_euler_step(m, free_m, resting, resting_count, island, fold, d));
 }
 
 int ccmj_copy_model_with_solver(const mjModel* m, int solver, mjModel** out) {

@@ -43,6 +43,17 @@ const PALM_RING_RADIUS_M: f64 = 0.004;
 
 /// Writes the scene as MJCF text.
 pub fn write_hand_scene(scene: &HandScene) -> Result<String, ArmError> {
+    write_hand(scene, true)
+}
+
+/// The cube's resting island: the scene without the fingers (the palm, its
+/// ring, the cube and their pairs, the same options), which the step solves
+/// alone while no finger touches the cube (`mujoco::Model::set_resting_island`).
+pub fn write_hand_island(scene: &HandScene) -> Result<String, ArmError> {
+    write_hand(scene, false)
+}
+
+fn write_hand(scene: &HandScene, fingers: bool) -> Result<String, ArmError> {
     let disc = scene.finger.discretize(scene.segments)?;
     if scene.finger.actuators != 1 || disc.side.is_none() {
         return Err(ArmError::OutOfRange(crate::value_error::OutOfRange::new(
@@ -51,12 +62,29 @@ pub fn write_hand_scene(scene: &HandScene) -> Result<String, ArmError> {
             "a finger is one actuator with a side_axis",
         )));
     }
-    let frames: Vec<PlaneFrame> = (0..FINGERS).map(finger_frame).collect();
-    let prefixes: Vec<String> = (0..FINGERS).map(finger_prefix).collect();
+    let count = if fingers { FINGERS } else { 0 };
+    let frames: Vec<PlaneFrame> = (0..count).map(finger_frame).collect();
+    let prefixes: Vec<String> = (0..count).map(finger_prefix).collect();
     let p = &scene.physics;
     let mut w = XmlWriter::default();
-    w.comment(&header_lines(scene, &disc));
-    w.open("mujoco", &[("model", scene.name.clone())]);
+    if fingers {
+        w.comment(&header_lines(scene, &disc));
+    } else {
+        w.comment(&[
+            format!(
+                "The cube's resting island of {}: the palm, its ring and the cube,",
+                scene.name
+            ),
+            "solved alone while no finger touches the cube (generated, not a scene to edit)."
+                .into(),
+        ]);
+    }
+    let name = if fingers {
+        scene.name.clone()
+    } else {
+        format!("{}_island", scene.name)
+    };
+    w.open("mujoco", &[("model", name)]);
     w.leaf(
         "compiler",
         &[
@@ -64,6 +92,18 @@ pub fn write_hand_scene(scene: &HandScene) -> Result<String, ArmError> {
             ("inertiafromgeom", "false".into()),
         ],
     );
+    if !fingers {
+        // The cube's 8 resting contacts, 3 rows each under elliptic cones:
+        // a small state (MuJoCo's default sizes it for any scene, ~5 MB).
+        w.leaf(
+            "size",
+            &[
+                ("njmax", "64".into()),
+                ("nconmax", "16".into()),
+                ("nstack", "100000".into()),
+            ],
+        );
+    }
     w.open(
         "option",
         &[
@@ -97,9 +137,11 @@ pub fn write_hand_scene(scene: &HandScene) -> Result<String, ArmError> {
         write_arm_defaults(&mut w, frame, &scene.finger, &disc, damping, None, prefix);
         w.close();
     }
-    w.open("default", &[("class", "skin".into())]);
-    w.leaf("pair", &scene.skin.pair_attributes());
-    w.close();
+    if fingers {
+        w.open("default", &[("class", "skin".into())]);
+        w.leaf("pair", &scene.skin.pair_attributes());
+        w.close();
+    }
     w.close();
 
     w.open("worldbody", &[]);
@@ -123,11 +165,13 @@ pub fn write_hand_scene(scene: &HandScene) -> Result<String, ArmError> {
     if !p.disable_contacts {
         write_pairs(&mut w, scene, &prefixes);
     }
-    let arms: Vec<(&ArmSpec, &Discretization, &str)> = prefixes
-        .iter()
-        .map(|prefix| (&scene.finger, &disc, prefix.as_str()))
-        .collect();
-    write_actuation(&mut w, &arms);
+    if fingers {
+        let arms: Vec<(&ArmSpec, &Discretization, &str)> = prefixes
+            .iter()
+            .map(|prefix| (&scene.finger, &disc, prefix.as_str()))
+            .collect();
+        write_actuation(&mut w, &arms);
+    }
     Ok(w.finish())
 }
 

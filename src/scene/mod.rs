@@ -200,6 +200,22 @@ pub fn scene_xml(config: &Config, segments: usize) -> crate::error::Result<Strin
     })
 }
 
+/// The MJCF of the resting island `config`'s scene at `segments` solves
+/// alone (`physics.resting_island`) and the name of its body's joint, or
+/// None where the task has none.
+pub fn island_xml(
+    config: &Config,
+    segments: usize,
+) -> crate::error::Result<Option<(String, &'static str)>> {
+    Ok(match config.task {
+        TaskKind::InHandManipulation => Some((
+            hand::write_hand_island(&hand_scene(config, segments)?)?,
+            "cube",
+        )),
+        _ => None,
+    })
+}
+
 /// The file name of a task's scene at N: `planar_reach_n05.xml`.
 pub fn scene_file_name(task: TaskKind, segments: usize) -> String {
     format!("{}_n{segments:02}.xml", task.name())
