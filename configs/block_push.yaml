@@ -74,7 +74,9 @@ ppo:
   adam_eps: 1.0e-5               # Adam epsilon
 
 train:
-  total_steps: 2000000          # env steps to train (--steps)
+  total_steps: 500000           # env steps to train (--steps): 375k at N=5, 125k at N=10 (issue 36:
+                                 # 0.3M and 0.5M held every tuning seed >= 95 % at N=10, 0.5M with 2.5 points
+                                 # to spare; EXPERIMENTS.md "The main job in a quarter of the steps")
   segments: 10                   # segments per actuator at one fidelity (--segments, or the curriculum off)
   env_threads: 2                 # rollout workers (--threads): each steps its chunk of the envs with its own
                                  # policy copy for the whole rollout; the update runs between rollouts (it
