@@ -128,11 +128,10 @@ int ccmj_euler_step_eligible(const mjModel* m) {
   return 1;
 }
 
-int ccmj_folded_euler_eligible(const mjModel* m) {
-  // Nothing may create a constraint row (nefc stays 0): then folding the
-  // damping into M changes nothing but the number of factorizations.
+int ccmj_island_eligible(const mjModel* m) {
+  // Every constraint row must come from a contact: a joint limit, an
+  // equality or a friction loss on the arm would have to be solved with it.
   if (!ccmj_euler_step_eligible(m)) return 0;
-  if (!(m->opt.disableflags & mjDSBL_CONTACT)) return 0;
   if (m->neq > 0) return 0;
   for (int i = 0; i < m->njnt; i++)
     if (m->jnt_limited[i]) return 0;
@@ -141,6 +140,12 @@ int ccmj_folded_euler_eligible(const mjModel* m) {
   for (int i = 0; i < m->nv; i++)
     if (m->dof_frictionloss[i] > 0) return 0;
   return 1;
+}
+
+int ccmj_folded_euler_eligible(const mjModel* m) {
+  // Nothing may create a constraint row (nefc stays 0): then folding the
+  // damping into M changes nothing but the number of factorizations.
+  return ccmj_island_eligible(m) && (m->opt.disableflags & mjDSBL_CONTACT);
 }
 
 // MuJoCo's own timers (TM_START / TM_END of 2.2's engine_macro.h) for the
@@ -190,8 +195,10 @@ static void ccmj_position_front(const mjModel* m, mjData* d, int fold) {
 }
 
 // mj_forward's stages after collision, with `solver_m` (m or its solver
-// twin) for the constraint projection and solve.
-static void ccmj_forward_back(const mjModel* m, const mjModel* solver_m, mjData* d) {
+// twin) for the constraint projection and solve; the position stage's
+// timer, started at t_position, ends after the projection.
+static void ccmj_forward_back(const mjModel* m, const mjModel* solver_m, mjData* d,
+                              mjtNum t_position) {
   CCMJ_TM_START(t);
   mj_makeConstraint(m, d);
   mj_transmission(m, d);
@@ -199,24 +206,11 @@ static void ccmj_forward_back(const mjModel* m, const mjModel* solver_m, mjData*
   t = mjcb_time ? mjcb_time() : 0;
   mj_projectConstraint(solver_m, d);
   CCMJ_TM_END(t, mjTIMER_POS_PROJECT);
+  CCMJ_TM_END(t_position, mjTIMER_POSITION);
   mj_fwdVelocity(m, d);
   mj_fwdActuation(m, d);
   mj_fwdAcceleration(m, d);
   mj_fwdConstraint(solver_m, d);
-}
-
-int ccmj_island_eligible(const mjModel* m) {
-  // Every constraint row must come from a contact: a joint limit, an
-  // equality or a friction loss on the arm would have to be solved with it.
-  if (!ccmj_euler_step_eligible(m)) return 0;
-  if (m->neq > 0) return 0;
-  for (int i = 0; i < m->njnt; i++)
-    if (m->jnt_limited[i]) return 0;
-  for (int i = 0; i < m->ntendon; i++)
-    if (m->tendon_limited[i] || m->tendon_frictionloss[i] > 0) return 0;
-  for (int i = 0; i < m->nv; i++)
-    if (m->dof_frictionloss[i] > 0) return 0;
-  return 1;
 }
 
 #define CCMJ_ISLAND_FAIL(...)                     \
@@ -366,8 +360,9 @@ static void ccmj_forward_island(const mjModel* m, const ccmj_island* is, int fol
   mju_copy(id->qvel, d->qvel + is->dofadr, is->nv);
   mju_copy(id->qacc_warmstart, warm, is->nv);
   id->time = d->time;
+  CCMJ_TM_START(t_island);
   ccmj_position_front(im, id, fold);
-  ccmj_forward_back(im, im, id);
+  ccmj_forward_back(im, im, id, t_island);
   mju_copy(d->qacc + is->dofadr, id->qacc, is->nv);
   mju_copy(d->qacc_warmstart + is->dofadr, id->qacc, is->nv);
   mju_copy(d->qfrc_constraint + is->dofadr, id->qfrc_constraint, is->nv);
@@ -412,19 +407,7 @@ static void ccmj_euler_step(const mjModel* m, const mjModel* free_m, int resting
     CCMJ_TM_END(t_position, mjTIMER_POSITION);
     ccmj_forward_island(m, island, fold, d);
   } else {
-    const mjModel* solver_m = (free_m && only_resting) ? free_m : m;
-    CCMJ_TM_START(t);
-    mj_makeConstraint(m, d);
-    mj_transmission(m, d);
-    CCMJ_TM_END(t, mjTIMER_POS_MAKE);
-    t = mjcb_time ? mjcb_time() : 0;
-    mj_projectConstraint(solver_m, d);
-    CCMJ_TM_END(t, mjTIMER_POS_PROJECT);
-    CCMJ_TM_END(t_position, mjTIMER_POSITION);
-    mj_fwdVelocity(m, d);
-    mj_fwdActuation(m, d);
-    mj_fwdAcceleration(m, d);
-    mj_fwdConstraint(solver_m, d);
+    ccmj_forward_back(m, (free_m && only_resting) ? free_m : m, d, t_position);
   }
   CCMJ_TM_END(t_forward, mjTIMER_FORWARD);
   mj_checkAcc(m, d);
