@@ -430,12 +430,19 @@ mod tests {
             let reference = Tensor::cat(&[net("actor.")?, log_std, net("critic.")?], 1)?;
             let ref_grads = (&reference * &upstream)?.sum_all()?.backward()?;
             let reference = reference.flatten_all()?.to_vec1::<f32>()?;
+            // float32 rounding grows with the heads' size (the critic's
+            // value reaches ~10 on these random weights): a relative bound,
+            // as the gradients' below.
+            let head_scale = 1.0 + reference.iter().fold(0.0f32, |a, x| a.max(x.abs()));
 
             let theta_var = Var::from_vec(theta.clone(), layout.len, &dev)?;
             let pool = WorkspacePool::default();
             let heads = policy_heads(&x, theta_var.as_tensor(), &layout, &pool)?;
             let d = max_diff(&heads.flatten_all()?.to_vec1()?, &reference);
-            assert!(d < 1e-5, "heads differ by {d} (m {m}, obs {od})");
+            assert!(
+                d < 1e-5 * head_scale,
+                "heads differ by {d} (m {m}, obs {od}, scale {head_scale})"
+            );
             // Acting's row-wise products give the same heads.
             let mut row_wise = vec![0.0; m * layout.heads_width()];
             let xs = x.flatten_all()?.to_vec1::<f32>()?;
@@ -450,7 +457,10 @@ mod tests {
                 &mut row_wise,
             );
             let d = max_diff(&row_wise, &reference);
-            assert!(d < 1e-5, "row-wise heads differ by {d} (m {m}, obs {od})");
+            assert!(
+                d < 1e-5 * head_scale,
+                "row-wise heads differ by {d} (m {m}, obs {od}, scale {head_scale})"
+            );
 
             let grads = (&heads * &upstream)?.sum_all()?.backward()?;
             let Some(g) = grads.get(theta_var.as_tensor()) else {
