@@ -7,14 +7,14 @@
   Per segment: length 0.00625 m, mass 0.000625 kg (half of each at the two arm ends)
   Actuation: one motor per actuator on a fixed tendon (coefficient 1 on each of its N hinges); full torque 0.0572 N m bends a free actuator by 2.86 rad
   Contact: a skin of 80 spheres of the arm's radius at fixed arc positions (every 0.00125 m; geoms skin0..), which alone collide (the capsules only show the arm), so the arm's contact points and their softness are the same at every N; solref 0.02 s, solimp 0.9 0.95 (impedance at 0 and 1 mm), friction 0.25; the contacts are the explicit pairs under <contact> (each sphere with the obstacle), nothing else collides (every geom's contype and conaffinity are 0)
-  Physics: dt 0.005 s, integrator Euler, solver Newton; hinge damping written as 0.00332 N m s/rad: + 0.3 x dt x stiffness, the spring-midpoint correction of Euler's step (vanishes as dt -> 0)
+  Physics: dt 0.00333333333 s, integrator Euler, solver Newton; hinge damping written as 0.00328 N m s/rad: + 0.3 x dt x stiffness, the spring-midpoint correction of Euler's step (vanishes as dt -> 0)
 -->
 <mujoco model="planar_reach_obstacle_n04">
   <compiler angle="radian" inertiafromgeom="false"/>
-  <option timestep="0.005" integrator="Euler" gravity="0 0 -2.4525" solver="Newton" iterations="100" tolerance="1e-8" jacobian="auto">
+  <option timestep="0.00333333333" integrator="Euler" gravity="0 0 -2.4525" solver="Newton" iterations="100" tolerance="1e-8" jacobian="auto">
   </option>
   <default>
-    <joint type="hinge" axis="1 0 0" stiffness="0.08" damping="0.00332" springref="0"/>
+    <joint type="hinge" axis="1 0 0" stiffness="0.08" damping="0.00328" springref="0"/>
     <geom type="capsule" size="0.005" contype="0" conaffinity="0" rgba="0.85 0.55 0.2 1"/>
     <default class="skin">
       <pair condim="3" friction="0.25 0.25 0.005 0.0001 0.0001" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2"/>

@@ -111,22 +111,23 @@ const PUSH_DT_S: f64 = 0.01 / 3.0;
 /// episode's outcome against the obstacle (free, near side, round its far
 /// side, under it; `fidelity::outcome`) and holds the bounds on the
 /// episodes whose outcome agrees with the 0.1 ms reference's (14 episodes:
-/// 12 random, none skipped, and the two sweeps into the obstacle). 5 ms,
-/// two steps per action as free reaching's, passes from N=3 on (issue 35:
-/// backbone RMS / max 0.066 / 0.31-0.40 mm on seeds 0-2, 0.041-0.043 /
-/// 0.28 mm on seeds 20-22 at N=5 and 10, no outcome differing, floor 0 %)
-/// but not at N=2 (max 0.519 mm); 10/3 ms, the table before, 0.044 /
-/// 0.21-0.25 mm from N=4 on, 1.5x the steps. At N=1 and 2 10/3 ms fails
-/// too (0.528 / 0.523 mm) where 2.5 ms passes (0.071 / 0.399 and 0.039 /
-/// 0.199 mm; 2 ms 0.055 / 0.311 and 0.056 / 0.344). `fidelity --task
-/// planar_reach_obstacle --segments N [--dt S] [--seed K]`.
+/// 12 random, none skipped, and the two sweeps into the obstacle). 10/3 ms
+/// passes from N=4 on (backbone RMS / max 0.044 / 0.21-0.25 mm, no outcome
+/// differing, floor 0 %) but not at N=1 and 2 (max 0.528 / 0.523 mm), where
+/// 2.5 ms does (0.071 / 0.399 and 0.039 / 0.199 mm; 2 ms 0.055 / 0.311 and
+/// 0.056 / 0.344). 5 ms passes the judge from N=3 on too (0.066 / 0.31-0.40
+/// mm; issue 35) and is 1.3-2x faster, but the written scene under plain
+/// mj_step (what a user loading the file runs) then diverges in 5-15 % of
+/// 3 s runs of random unramped torques at N >= 4, against 0 % at N <= 5 at
+/// 10/3 ms: not adopted (EXPERIMENTS.md). `fidelity --task
+/// planar_reach_obstacle --segments N [--dt S]`.
 const OBSTACLE_TABLE: [(usize, f64); 6] = [
     (1, 0.0025),
     (2, 0.0025),
-    (5, 0.005),
-    (10, 0.005),
-    (15, 0.005),
-    (20, 0.005),
+    (5, PUSH_DT_S),
+    (10, PUSH_DT_S),
+    (15, PUSH_DT_S),
+    (20, PUSH_DT_S),
 ];
 /// In-hand manipulation: (N, step in s), Euler everywhere, the damping
 /// folded into the contact solve: 10/3 ms, three steps per action
