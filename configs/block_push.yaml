@@ -24,7 +24,7 @@ physics:
                                  # + c dt stiffness; vanishes as dt -> 0); the auto table assumes 0.3
   resting_solver: pgs            # solver while the arm touches nothing (the block resting alone: PGS
                                  # in a few sweeps, not Newton's nv x nv factorization); null = solver
-  resting_island: false          # in_hand_manipulation only (its cube solved alone while only it rests)
+  resting_island: false          # in_hand_manipulation only (contacts solved over the cube and the fingers touching it)
   fold_damping: true             # fold the hinge damping into the mass matrix the contacts are solved
                                  # with (Euler's implicit damping in the contact law too): the push then
                                  # converges in N (false: mj_step's order, which does not; EXPERIMENTS.md)

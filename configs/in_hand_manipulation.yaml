@@ -36,9 +36,10 @@ physics:
   spring_midpoint: 0.3           # c: Euler's spring acts at (1-c) q_k + c q_k+1 (hinge damping
                                  # + c dt stiffness; vanishes as dt -> 0); the auto table assumes 0.3
   resting_solver: null           # the solver of resting-only steps when resting_island is false
-  resting_island: true           # while no finger touches the cube, its resting contacts are solved over
-                                 # its 6 dofs alone (the same problem to solver_tolerance, without the
-                                 # whole hand's nv x nv Hessian: experiments/speed/in_hand_env.sh)
+  resting_island: true           # each step's contacts solved over the cube and the fingers touching it
+                                 # alone (the cube's 6 dofs while it only rests; the same problem to
+                                 # solver_tolerance, without the whole hand's nv x nv Hessian:
+                                 # experiments/speed/in_hand_env.sh)
   fold_damping: true             # fold the hinge damping into the mass matrix the contacts are solved
                                  # with (Euler's implicit damping in the contact law too), as pushing does
 

@@ -274,11 +274,13 @@ fn three_seconds_of_random_actions_stay_finite_at_every_committed_n() {
 }
 
 #[test]
-fn the_cube_solved_alone_while_it_only_rests_moves_as_under_the_whole_hands_solve() {
-    // physics.resting_island (the default) solves the cube's resting
-    // contacts over its 6 dofs alone while no finger touches it; the whole
-    // hand's Newton solve of the same problem is the reference. Two
-    // episodes of random actions (every one touches and moves the cube).
+fn contacts_solved_on_islands_move_the_hand_as_the_whole_hands_solve_does() {
+    // physics.resting_island (the default) solves a step's contacts over
+    // the cube and the fingers touching it alone (the cube alone while it
+    // only rests on the palm); the whole hand's Newton solve of the same
+    // problem is the reference. An episode of random actions, then one
+    // where fingers 0 and 2 close on the cube (a pinch: the cube and two
+    // fingers' island) while the others move at random.
     let alone_config = Config::default_for(TASK);
     assert!(alone_config.physics.resting_island);
     let mut whole_config = alone_config.clone();
@@ -287,7 +289,12 @@ fn the_cube_solved_alone_while_it_only_rests_moves_as_under_the_whole_hands_solv
     for n in [2, 10] {
         let alone = EnvModel::build(&alone_config, n).unwrap();
         let whole = EnvModel::build(&whole_config, n).unwrap();
-        assert!(alone.model.has_resting_island() && !whole.model.has_resting_island());
+        assert_eq!(
+            alone.model.contact_islands(),
+            15,
+            "the cube with 0-3 fingers"
+        );
+        assert_eq!(whole.model.contact_islands(), 0);
         let mut envs = [
             Env::new(alone.clone(), 3, 0).unwrap(),
             Env::new(whole, 3, 0).unwrap(),
@@ -297,17 +304,33 @@ fn the_cube_solved_alone_while_it_only_rests_moves_as_under_the_whole_hands_solv
         for (env, o) in envs.iter_mut().zip(&mut obs) {
             env.reset(o).unwrap();
         }
+        let cube_geom = alone.model.geom("cube").unwrap();
+        let ring_first = alone.model.geom("palm_ring0").unwrap().index();
+        let ring = ring_first..=alone.model.geom("palm_ring7").unwrap().index();
+        assert_eq!(ring.clone().count(), 8);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
-        let (mut worst_m, mut cube_moved_m) = (0.0f64, 0.0f64);
+        let (mut worst_m, mut cube_moved_m, mut pinched_steps) = (0.0f64, 0.0f64, 0);
         let cube = alone.model.jnt_qposadr(alone.model.joint("cube").unwrap());
         let start = envs[1].data().qpos()[cube..cube + 3].to_vec();
-        for _ in 0..200 {
-            let a: Vec<f32> = (0..8).map(|_| rng.gen_range(-1.0..=1.0)).collect();
+        for step in 0..200 {
+            let mut a: Vec<f32> = (0..8).map(|_| rng.gen_range(-1.0..=1.0)).collect();
+            if step >= 100 {
+                (a[0], a[4]) = (1.0, 1.0);
+            }
             let mut infos = Vec::new();
             for ((env, o), f) in envs.iter_mut().zip(&mut obs).zip(&mut fin) {
                 infos.push(env.step(&a, o, f).unwrap());
             }
             assert_eq!(infos[0].done(), infos[1].done(), "N={n}");
+            // Fingers on the cube in this step (not the palm's ring).
+            let touching = envs[0]
+                .data()
+                .contacts()
+                .iter()
+                .filter(|c| c.geoms.contains(&cube_geom))
+                .filter(|c| !c.geoms.iter().any(|g| ring.contains(&g.index())))
+                .count();
+            pinched_steps += usize::from(step >= 100 && touching > 0);
             let (qa, qw) = (envs[0].data().qpos(), envs[1].data().qpos());
             for k in 0..3 {
                 worst_m = worst_m.max((qa[cube + k] - qw[cube + k]).abs());
@@ -325,8 +348,14 @@ fn the_cube_solved_alone_while_it_only_rests_moves_as_under_the_whole_hands_solv
             cube_moved_m > 1e-3,
             "N={n}: the fingers never moved the cube"
         );
+        assert!(
+            pinched_steps > 20,
+            "N={n}: the pinch touched in {pinched_steps} steps"
+        );
         assert!(worst_m < 1e-9, "N={n}: {worst_m} m apart");
-        eprintln!("N={n}: cube and finger points within {worst_m:.2e} m");
+        eprintln!(
+            "N={n}: cube and finger points within {worst_m:.2e} m ({pinched_steps} pinched steps)"
+        );
     }
 }
 
@@ -335,40 +364,48 @@ fn an_island_unlike_the_scene_is_refused_naming_what_differs() {
     use complexity_curriculum::mujoco::Model;
     let config = Config::default_for(TASK);
     let xml = complexity_curriculum::scene::scene_xml(&config, 2).unwrap();
-    let (island, joint) = complexity_curriculum::scene::island_xml(&config, 2)
+    let islands = complexity_curriculum::scene::island_xmls(&config, 2)
         .unwrap()
         .unwrap();
-    let full = Model::from_xml(&xml).unwrap();
-    let ring = (full.geom("palm_ring0").unwrap(), 8);
-    let cube = full.joint(joint).unwrap();
-    // The generated island matches.
+    assert_eq!(islands.len(), 15);
+    let compile = |texts: &[String]| -> Vec<Model> {
+        texts.iter().map(|x| Model::from_xml(x).unwrap()).collect()
+    };
+    // The generated islands match.
     let mut ok = Model::from_xml(&xml).unwrap();
-    ok.set_resting_island(Model::from_xml(&island).unwrap(), cube, ring)
-        .unwrap();
-    assert!(ok.has_resting_island());
-    // A heavier cube, another timestep, a missing pair: each refused.
+    ok.set_contact_islands(compile(&islands)).unwrap();
+    assert_eq!(ok.contact_islands(), 15);
+    // The cube's island (no finger) and finger 0's (the cube and finger 0).
+    let (cube_island, finger_island) = (&islands[0], &islands[1]);
+    assert!(!cube_island.contains("f0_") && finger_island.contains("f0_"));
+    // A heavier cube, another timestep, a missing pair, a finger hinge
+    // damped otherwise, a finger body the scene does not have: each refused.
     let mass = regex_free_replace(
-        &island,
+        cube_island,
         "<inertial pos=\"0 0 0\" mass=\"",
         "<inertial pos=\"0 0 0\" mass=\"1",
     );
-    let timestep = regex_free_replace(&island, "timestep=\"", "timestep=\"1");
-    let first_pair = island.find("<pair").unwrap();
-    let end = first_pair + island[first_pair..].find("/>").unwrap() + 2;
-    let no_pair = format!("{}{}", &island[..first_pair], &island[end..]);
+    let timestep = regex_free_replace(cube_island, "timestep=\"", "timestep=\"1");
+    let first_pair = cube_island.find("<pair").unwrap();
+    let end = first_pair + cube_island[first_pair..].find("/>").unwrap() + 2;
+    let no_pair = format!("{}{}", &cube_island[..first_pair], &cube_island[end..]);
+    let damping = regex_free_replace(finger_island, "damping=\"", "damping=\"1");
+    let renamed = regex_free_replace(finger_island, "name=\"f0_fingertip\"", "name=\"f0_tip\"");
     for (edited, says) in [
         (mass, "inertia differs"),
         (timestep, "<option> differs"),
         (no_pair, "is not in the island"),
+        (damping, "differs in the island"),
+        (renamed, "island body f0_tip is not in the scene"),
     ] {
         let mut m = Model::from_xml(&xml).unwrap();
         let err = m
-            .set_resting_island(Model::from_xml(&edited).unwrap(), cube, ring)
+            .set_contact_islands(vec![Model::from_xml(&edited).unwrap()])
             .err()
             .unwrap_or_else(|| panic!("an island with {says} was accepted"))
             .to_string();
         assert!(err.contains(says), "{err}");
-        assert!(!m.has_resting_island());
+        assert_eq!(m.contact_islands(), 0);
     }
 }
 

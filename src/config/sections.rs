@@ -66,13 +66,15 @@ pub struct PhysicsConfig {
     /// null = `solver` always. Both solve to `solver_tolerance`. A run
     /// folder from before this field trained with `solver` always.
     pub resting_solver: Option<Solver>,
-    /// Solve the resting body alone while it only rests (the cube on the
-    /// palm's ring while no finger touches it): its contacts over its own 6
-    /// dofs, the fingers' acceleration unconstrained, the same problem
-    /// to `solver_tolerance` as the whole scene's solve without its nv x nv
-    /// Hessian (`mujoco::Model::set_resting_island`). in_hand_manipulation
-    /// only; over `resting_solver` where both are set. A run folder from
-    /// before this field trained with false.
+    /// Solve each step's contacts over the bodies they involve alone: the
+    /// cube while it only rests on the palm's ring, the cube and the
+    /// fingers touching it otherwise (a contact island of 6 + 2N dofs per
+    /// finger), the other fingers' acceleration unconstrained; the same
+    /// problem to `solver_tolerance` as the whole scene's solve, without
+    /// its nv x nv Hessian (`mujoco::Model::set_contact_islands`; the field
+    /// keeps its first name). in_hand_manipulation only; over
+    /// `resting_solver` where both are set. A run folder from before this
+    /// field trained with false.
     pub resting_island: bool,
     /// Fold the hinge damping into the mass matrix the constraint solver
     /// works with, also under contact (`mujoco::StepOptions::fold_contacts`):

@@ -341,6 +341,9 @@ fn profile_physics(model: &Arc<EnvModel>, actions: &[Vec<f32>]) -> Result<Physic
     })
 }
 
+/// The most random actions drawn per env (they repeat after that).
+const RANDOM_ACTIONS_PER_ENV: usize = 4096;
+
 /// Measures env steps per second against the bare physics, `opts.rounds`
 /// rounds: on uniform random actions (`recorded` = None, `opts.steps` env
 /// steps a round, the envs running on from round to round), or replaying a
@@ -359,8 +362,14 @@ pub fn bench_env(
     let actions: Vec<Vec<f32>> = match recorded {
         Some(r) => r.batches.clone(),
         None => {
+            // Fresh actions for as long as a round runs (up to 4096 per
+            // env, 41 episodes, then they repeat): a short cycle would
+            // replay one draw's motion, and with it one draw's share of
+            // steps that touch (on the hand, the costly ones), so the
+            // figure would depend on how the draw was laid out over envs.
+            let batches = opts.steps.div_ceil(envs).clamp(64, RANDOM_ACTIONS_PER_ENV);
             let mut rng = ChaCha8Rng::seed_from_u64(1);
-            (0..64)
+            (0..batches)
                 .map(|_| {
                     (0..envs * vec.act_dim())
                         .map(|_| rng.gen_range(-1.0..=1.0))

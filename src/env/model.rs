@@ -6,7 +6,7 @@ use crate::arm::{uniform_fractions, Axis, Backbone, Backbone3, Discretization};
 use crate::config::Config;
 use crate::error::{Error, Result};
 use crate::mujoco::{Data, Integrator, MjError, Model, SiteId, StepOptions};
-use crate::scene::{island_xml, scene_xml};
+use crate::scene::{island_xmls, scene_xml};
 use crate::task::in_hand::FINGER_POINTS;
 use crate::task::{Task, TaskKind, BACKBONE_POINTS};
 use std::sync::Arc;
@@ -152,17 +152,17 @@ impl EnvModel {
                 fold_contacts: p.fold_damping,
             })?;
             if p.resting_island {
-                let (island, joint) = island_xml(config, segments)?.ok_or_else(|| {
+                let islands = island_xmls(config, segments)?.ok_or_else(|| {
                     Error::Mujoco(MjError::Invalid(format!(
-                        "physics.resting_island: {} has no resting island",
+                        "physics.resting_island: {} has no contact islands",
                         config.task
                     )))
                 })?;
-                let geoms = resting_geoms(&model).ok_or_else(|| {
-                    Error::Mujoco(MjError::Invalid("no resting geoms in the scene".into()))
-                })?;
-                let joint = model.joint(joint)?;
-                model.set_resting_island(Model::from_xml(&island)?, joint, geoms)?;
+                let islands = islands
+                    .iter()
+                    .map(|xml| Model::from_xml(xml))
+                    .collect::<std::result::Result<Vec<_>, _>>()?;
+                model.set_contact_islands(islands)?;
             }
         }
         let model = Arc::new(model);

@@ -86,9 +86,10 @@ pub struct Contact {
 pub struct Data {
     ptr: NonNull<ffi::mjData>,
     model: Arc<Model>,
-    /// Scratch state of the model's resting island, when it has one (no
-    /// state of its own: every step that uses it fills it from `ptr`).
-    island: Option<NonNull<ffi::mjData>>,
+    /// Scratch states of the model's contact islands, one per island (no
+    /// state of their own: every step that uses one fills it from `ptr`),
+    /// null until a step first needs it, then made by the shim.
+    islands: Vec<*mut ffi::mjData>,
 }
 
 // SAFETY: an mjData is plain memory owned by this value; MuJoCo keeps no
@@ -98,9 +99,9 @@ unsafe impl Send for Data {}
 
 impl Drop for Data {
     fn drop(&mut self) {
-        if let Some(island) = self.island {
-            // SAFETY: ours, made by mj_makeData, freed once.
-            unsafe { ffi::mj_deleteData(island.as_ptr()) }
+        for island in self.islands.iter().filter(|d| !d.is_null()) {
+            // SAFETY: ours, made by the shim's mj_makeData, freed once.
+            unsafe { ffi::mj_deleteData(*island) }
         }
         // SAFETY: we own the pointer, created by mj_makeData, freed once.
         unsafe { ffi::mj_deleteData(self.ptr.as_ptr()) }
@@ -136,24 +137,12 @@ impl Data {
             call: "mj_makeData",
             message: "allocation failed".into(),
         })?;
-        let mut data = Data {
+        let islands = vec![std::ptr::null_mut(); model.contact_islands()];
+        let data = Data {
             ptr,
             model,
-            island: None,
+            islands,
         };
-        if let StepPlan::Written {
-            island: Some((island, _, _)),
-            ..
-        } = data.model.step_plan()
-        {
-            let mut out: *mut ffi::mjData = std::ptr::null_mut();
-            // SAFETY: valid island model; out is written by the shim.
-            let rc = unsafe { ffi::ccmj_make_data(island.model.as_ptr(), &mut out) };
-            if rc != 0 {
-                return Err(runtime_error("mj_makeData"));
-            }
-            data.island = NonNull::new(out);
-        }
         Ok(data)
     }
 
@@ -210,9 +199,12 @@ impl Data {
         match self.model.step_plan() {
             StepPlan::MjStep => self.mj_step_n(n as usize),
             StepPlan::Written {
-                fold, free, island, ..
+                fold,
+                free,
+                islands,
+                ..
             } => {
-                let (twin, mut resting, mut count) = match free {
+                let (twin, resting, count) = match free {
                     Some((twin, geom, count)) => (
                         twin.as_ptr() as *const ffi::mjModel,
                         geom.0 as i32,
@@ -220,32 +212,21 @@ impl Data {
                     ),
                     None => (std::ptr::null(), -1, 0),
                 };
-                let island = match (island, self.island) {
-                    (Some((island, geom, n)), Some(scratch)) => {
-                        resting = geom.0 as i32;
-                        count = *n as i32;
-                        Some(ffi::ccmj_island {
-                            m: island.model.as_ptr(),
-                            d: scratch.as_ptr(),
-                            qposadr: island.qposadr as i32,
-                            dofadr: island.dofadr as i32,
-                            nq: island.model.nq() as i32,
-                            nv: island.model.nv() as i32,
-                        })
+                let (set, scratch) = match islands {
+                    Some(i) if self.islands.len() == i.models.len() => {
+                        (i.set.as_ptr() as *const _, self.islands.as_mut_ptr())
                     }
-                    _ => None,
+                    _ => (std::ptr::null(), std::ptr::null_mut()),
                 };
-                let island_ptr = island
-                    .as_ref()
-                    .map_or(std::ptr::null(), |i| i as *const ffi::ccmj_island);
                 let fold = i32::from(*fold);
-                // SAFETY: valid model, twin (same sizes: a copy), island
-                // (its model checked against this one, its scratch data
-                // ours alone) and data pointers, exclusive access to data;
+                // SAFETY: valid model, twin (same sizes: a copy), island set
+                // (its models checked against this one; one scratch slot
+                // per island, ours alone) and data pointers, exclusive
+                // access to data;
                 // the shim checked the model is eligible when the plan was
                 // set.
                 self.guarded("mj_step", |m, d| unsafe {
-                    ffi::ccmj_euler_step_n(m, twin, resting, count, island_ptr, fold, d, n)
+                    ffi::ccmj_euler_step_n(m, twin, resting, count, set, scratch, fold, d, n)
                 })
             }
         }
@@ -404,7 +385,8 @@ impl Data {
     }
 
     /// The active contacts of the last forward pass (`step` or `forward`),
-    /// with their constraint forces.
+    /// with their constraint forces (zero after a step solved on a contact
+    /// island, whose rows live in the island's state: `forward` gives them).
     pub fn contacts(&self) -> Vec<Contact> {
         let raw = self.raw();
         let list = raw_slice(raw.contact, self.ncon());

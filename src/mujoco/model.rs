@@ -70,23 +70,30 @@ pub(super) enum StepPlan {
         fold: bool,
         /// The solver twin and the resting geoms (first, count), when set.
         free: Option<(NonNull<ffi::mjModel>, GeomId, usize)>,
-        /// The resting body solved alone, and its resting geoms.
-        island: Option<(Island, GeomId, usize)>,
+        /// Contact islands solved alone, when set.
+        islands: Option<Islands>,
         /// Whether this is `mj_step` exactly (bit for bit).
         exact: bool,
     },
 }
 
-/// A body that rests alone on static geoms (the cube on the palm's ring),
-/// as its own model: while every contact is on those geoms its contacts are
-/// solved over its dofs alone ([`Model::set_resting_island`]).
+/// Contact islands: models of some of the scene's kinematic trees (the
+/// cube; the cube and fingers touching it), each solved alone while every
+/// contact is between its trees ([`Model::set_contact_islands`]).
 #[derive(Debug)]
-pub(super) struct Island {
-    /// The body and what it rests on, nothing else.
-    pub(super) model: Box<Model>,
-    /// Where the body's joint sits in the full model's qpos and qvel.
-    pub(super) qposadr: usize,
-    pub(super) dofadr: usize,
+pub(super) struct Islands {
+    /// The island models (the set points into them).
+    pub(super) models: Vec<Model>,
+    /// The shim's set: the maps into the scene and the choice per contact.
+    pub(super) set: NonNull<ffi::ccmj_island_set>,
+}
+
+impl Drop for Islands {
+    fn drop(&mut self) {
+        // SAFETY: made by ccmj_island_set_make for these models alone, freed
+        // once; it never frees the models, which drop after it.
+        unsafe { ffi::ccmj_island_set_free(self.set.as_ptr()) }
+    }
 }
 
 /// Options of the Euler step [`super::Data::step`] takes (see `shim.c`,
@@ -212,7 +219,7 @@ impl Model {
                     StepPlan::Written {
                         fold: true,
                         free: None,
-                        island: None,
+                        islands: None,
                         exact: true,
                     }
                 } else {
@@ -308,7 +315,7 @@ impl Model {
             StepPlan::Written {
                 fold,
                 free,
-                island: None,
+                islands: None,
                 exact,
             }
         };
@@ -325,67 +332,49 @@ impl Model {
         Ok(())
     }
 
-    /// Solves `joint`'s body alone while every contact is on the geoms
-    /// `first..first + count` (what it rests on, which nothing else
-    /// touches): `island` is that body and those geoms as their own model,
-    /// checked to match this one in everything the solve reads. The arm's
-    /// constraint-free acceleration and the island's constrained one are
-    /// then the whole scene's solve (M is block diagonal over kinematic
-    /// trees and every row is the island's), to the solver's tolerance,
-    /// without factorizing the whole nv x nv Hessian. Call after
-    /// [`Model::set_step_options`], which drops it.
-    pub fn set_resting_island(
-        &mut self,
-        island: Model,
-        joint: JointId,
-        resting: (GeomId, usize),
-    ) -> Result<(), MjError> {
-        let (first, count) = resting;
-        if count == 0 || first.index() + count > self.ngeom() || joint.index() >= self.njnt() {
-            return Err(MjError::Invalid(format!(
-                "resting geoms {}..{} of {}, joint {} of {}",
-                first.index(),
-                first.index() + count,
-                self.ngeom(),
-                joint.index(),
-                self.njnt()
-            )));
-        }
-        // SAFETY: a valid model, only read.
-        if unsafe { ffi::ccmj_island_eligible(self.as_ptr()) } != 1 {
-            return Err(MjError::Invalid(
-                "a resting island needs Euler and constraint rows from contacts alone".into(),
-            ));
-        }
+    /// Solves a step's contacts over one island's dofs alone whenever every
+    /// contact is between that island's kinematic trees: each of `islands`
+    /// is whole trees of this scene (the cube; the cube and the fingers
+    /// touching it) as its own model, checked to match this one in
+    /// everything the solve reads. The other trees' constraint-free
+    /// acceleration and the island's constrained one are then the whole
+    /// scene's solve (M is block diagonal over kinematic trees and every row
+    /// is the island's), to the solver's tolerance, without factorizing the
+    /// whole nv x nv Hessian. Call after [`Model::set_step_options`], which
+    /// drops them.
+    pub fn set_contact_islands(&mut self, islands: Vec<Model>) -> Result<(), MjError> {
+        let count = i32::try_from(islands.len())
+            .map_err(|_| MjError::Invalid("too many islands".into()))?;
+        let mut ptrs: Vec<*mut ffi::mjModel> = islands.iter().map(|m| m.ptr.as_ptr()).collect();
         let mut err = vec![0 as std::os::raw::c_char; 512];
-        // SAFETY: both models valid; the island is ours alone (by value) and
-        // only its meaninertia is written; err has the length we pass.
+        let mut out: *mut ffi::ccmj_island_set = std::ptr::null_mut();
+        // SAFETY: every model valid; the islands are ours alone (by value)
+        // and only their meaninertia is written; err has the length we pass.
         let rc = unsafe {
-            ffi::ccmj_island_prepare(
+            ffi::ccmj_island_set_make(
                 self.as_ptr(),
-                island.ptr.as_ptr(),
-                joint.index() as i32,
+                ptrs.as_mut_ptr(),
+                count,
+                &mut out,
                 err.as_mut_ptr(),
                 err.len() as i32,
             )
         };
-        if rc != 0 {
-            // SAFETY: the shim NUL-terminates err.
-            let msg = unsafe { std::ffi::CStr::from_ptr(err.as_ptr()) }.to_string_lossy();
-            return Err(MjError::Invalid(format!("resting island: {msg}")));
-        }
-        let entry = (
-            Island {
-                model: Box::new(island),
-                qposadr: self.jnt_qposadr(joint),
-                dofadr: self.jnt_dofadr(joint),
-            },
-            first,
-            count,
-        );
+        let set = match NonNull::new(out) {
+            Some(set) if rc == 0 => set,
+            _ => {
+                // SAFETY: the shim NUL-terminates err.
+                let msg = unsafe { std::ffi::CStr::from_ptr(err.as_ptr()) }.to_string_lossy();
+                return Err(MjError::Invalid(format!("contact islands: {msg}")));
+            }
+        };
+        let entry = Islands {
+            models: islands,
+            set,
+        };
         match &mut self.step {
             StepPlan::Written {
-                island: slot,
+                islands: slot,
                 exact,
                 ..
             } => {
@@ -396,7 +385,7 @@ impl Model {
                 self.step = StepPlan::Written {
                     fold: false,
                     free: None,
-                    island: Some(entry),
+                    islands: Some(entry),
                     exact: false,
                 }
             }
@@ -404,16 +393,15 @@ impl Model {
         Ok(())
     }
 
-    /// Whether a body is solved alone while it only rests
-    /// ([`Model::set_resting_island`]).
-    pub fn has_resting_island(&self) -> bool {
-        matches!(
-            self.step,
+    /// How many contact islands a step may solve alone
+    /// ([`Model::set_contact_islands`]; 0 without).
+    pub fn contact_islands(&self) -> usize {
+        match &self.step {
             StepPlan::Written {
-                island: Some(_),
-                ..
-            }
-        )
+                islands: Some(i), ..
+            } => i.models.len(),
+            _ => 0,
+        }
     }
 
     pub(crate) fn raw(&self) -> &ffi::mjModel {

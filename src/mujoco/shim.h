@@ -33,31 +33,43 @@ int ccmj_euler_step_eligible(const mjModel* m);
 // 1 when, besides, nothing can create a constraint: then fold 1 is
 // mj_step exactly too.
 int ccmj_folded_euler_eligible(const mjModel* m);
-// A body resting alone (the block on the floor, the cube on the palm) as
-// its own model, solved alone while nothing touches it but the resting
-// geoms: the island model (the body and what it rests on, nothing else),
-// a scratch state for it, and where the body's joint sits in the full
-// model. See ccmj_forward_island.
+// Contact islands: models of some of the scene's kinematic trees (the
+// cube and the fingers that touch it), each solved alone while every
+// contact is between its trees. A tree is a root body with dofs; each has a
+// bit. See ccmj_forward_island.
 typedef struct {
-  const mjModel* m;
-  mjData* d;
-  int qposadr, dofadr;  // the body's joint in the full model
-  int nq, nv;           // the island model's sizes
+  const mjModel* m;  // the island model (owned by the caller)
+  int* qpos_map;     // m->nq entries: each island qpos's index in the scene
+  int* dof_map;      // m->nv entries: each island dof's index in the scene
+  int trees;         // the scene's trees it holds (their bits)
 } ccmj_island;
+typedef struct {
+  int count;          // islands
+  ccmj_island* islands;
+  int* geom_tree;     // per scene geom: its tree's bit (0: a static geom)
+  int* choice;        // per set of touching trees (1 << tree_bits): the
+                      // island solving it (the fewest dofs), or -1
+  int tree_bits;
+} ccmj_island_set;
 // 1 when every constraint row of m can only come from a contact.
 int ccmj_island_eligible(const mjModel* m);
-// Checks that `island` is the full model's body of joint `full_joint` with
-// what it rests on, alike in everything the solve reads (options, inertia,
-// geoms, pairs), and scales its meaninertia so its solver stops where the
-// full one would. 0 when it is; 1 with the reason in err.
-int ccmj_island_prepare(const mjModel* full, mjModel* island, int full_joint, char* err,
-                        int errlen);
+// Checks each of `islands` (count models) against `full`: whole kinematic
+// trees of it, alike in everything the solve reads (options, bodies,
+// joints, geoms, pairs); scales each one's meaninertia so its solver stops
+// where the full one would; and makes the set (free with
+// ccmj_island_set_free). 0 when all are; 1 with the reason in err.
+int ccmj_island_set_make(const mjModel* full, mjModel** islands, int count,
+                         ccmj_island_set** out, char* err, int errlen);
+void ccmj_island_set_free(ccmj_island_set* set);
 // n Euler steps as mj_step takes them, optionally with the damping folded
 // into M (fold; mj_step exactly only where nothing can touch) and another solver (free_m's) while every contact touches
 // geoms `resting`..`resting + resting_count`; see shim.c.
-// With island (may be NULL), such steps solve the resting body alone.
+// With islands (may be NULL), a step whose contacts are all within one
+// island's trees solves that island alone; scratch holds a state per island
+// (NULL until first needed, then made here; the caller frees them).
 int ccmj_euler_step_n(const mjModel* m, const mjModel* free_m, int resting, int resting_count,
-                      const ccmj_island* island, int fold, mjData* d, int n);
+                      const ccmj_island_set* islands, mjData** scratch, int fold, mjData* d,
+                      int n);
 // A copy of m with opt.solver set to `solver` (mjtSolver).
 int ccmj_copy_model_with_solver(const mjModel* m, int solver, mjModel** out);
 int ccmj_reset_data(const mjModel* m, mjData* d);

@@ -43,17 +43,26 @@ const PALM_RING_RADIUS_M: f64 = 0.004;
 
 /// Writes the scene as MJCF text.
 pub fn write_hand_scene(scene: &HandScene) -> Result<String, ArmError> {
-    write_hand(scene, true)
+    write_hand(scene, &(0..FINGERS).collect::<Vec<_>>(), true)
 }
 
-/// The cube's resting island: the scene without the fingers (the palm, its
-/// ring, the cube and their pairs, the same options), which the step solves
-/// alone while no finger touches the cube (`mujoco::Model::set_resting_island`).
-pub fn write_hand_island(scene: &HandScene) -> Result<String, ArmError> {
-    write_hand(scene, false)
+/// The hand's contact islands, each solved alone while every contact is
+/// between its bodies (`mujoco::Model::set_contact_islands`): the cube with
+/// the palm and its ring, and that with every set of one to three fingers
+/// (the scene without the other fingers, the same options). Four fingers
+/// are the whole scene.
+pub fn write_hand_islands(scene: &HandScene) -> Result<Vec<String>, ArmError> {
+    (0..(1usize << FINGERS) - 1)
+        .map(|mask| {
+            let fingers: Vec<usize> = (0..FINGERS).filter(|i| mask & (1 << i) != 0).collect();
+            write_hand(scene, &fingers, false)
+        })
+        .collect()
 }
 
-fn write_hand(scene: &HandScene, fingers: bool) -> Result<String, ArmError> {
+/// The scene with `fingers` (indices 0-3): the whole scene, header and
+/// motors included, or (`whole` false) a contact island of it.
+fn write_hand(scene: &HandScene, fingers: &[usize], whole: bool) -> Result<String, ArmError> {
     let disc = scene.finger.discretize(scene.segments)?;
     if scene.finger.actuators != 1 || disc.side.is_none() {
         return Err(ArmError::OutOfRange(crate::value_error::OutOfRange::new(
@@ -62,27 +71,25 @@ fn write_hand(scene: &HandScene, fingers: bool) -> Result<String, ArmError> {
             "a finger is one actuator with a side_axis",
         )));
     }
-    let count = if fingers { FINGERS } else { 0 };
-    let frames: Vec<PlaneFrame> = (0..count).map(finger_frame).collect();
-    let prefixes: Vec<String> = (0..count).map(finger_prefix).collect();
+    let frames: Vec<PlaneFrame> = fingers.iter().map(|&i| finger_frame(i)).collect();
+    let prefixes: Vec<String> = fingers.iter().map(|&i| finger_prefix(i)).collect();
     let p = &scene.physics;
     let mut w = XmlWriter::default();
-    if fingers {
+    let name = if whole {
         w.comment(&header_lines(scene, &disc));
-    } else {
-        w.comment(&[
-            format!(
-                "The cube's resting island of {}: the palm, its ring and the cube,",
-                scene.name
-            ),
-            "solved alone while no finger touches the cube (generated, not a scene to edit)."
-                .into(),
-        ]);
-    }
-    let name = if fingers {
         scene.name.clone()
     } else {
-        format!("{}_island", scene.name)
+        let with: Vec<String> = fingers.iter().map(|i| format!("f{i}")).collect();
+        w.comment(&[
+            format!(
+                "A contact island of {}: the palm, its ring, the cube and fingers [{}],",
+                scene.name,
+                with.join(", ")
+            ),
+            "solved alone while every contact is between them (generated, not a scene to edit)."
+                .into(),
+        ]);
+        format!("{}_island_{}", scene.name, with.join(""))
     };
     w.open("mujoco", &[("model", name)]);
     w.leaf(
@@ -92,15 +99,19 @@ fn write_hand(scene: &HandScene, fingers: bool) -> Result<String, ArmError> {
             ("inertiafromgeom", "false".into()),
         ],
     );
-    if !fingers {
-        // The cube's 8 resting contacts, 3 rows each under elliptic cones:
-        // a small state (MuJoCo's default sizes it for any scene, ~5 MB).
+    if !whole {
+        // A contact per pair at most, 3 rows each under elliptic cones: a
+        // small state (MuJoCo's default sizes it for any scene, ~5 MB; the
+        // stack follows njmax).
+        let pairs = PALM_RING_SPHERES
+            + fingers.len()
+                * (scene.skin.spheres * skin_rows(&scene.finger)
+                    + usize::from(scene.finger.tip.is_some()));
         w.leaf(
             "size",
             &[
-                ("njmax", "64".into()),
-                ("nconmax", "16".into()),
-                ("nstack", "100000".into()),
+                ("njmax", (3 * pairs).to_string()),
+                ("nconmax", pairs.to_string()),
             ],
         );
     }
@@ -113,7 +124,17 @@ fn write_hand(scene: &HandScene, fingers: bool) -> Result<String, ArmError> {
             ("solver", p.solver.mjcf_name().into()),
             ("iterations", p.solver_iterations.to_string()),
             ("tolerance", num(p.solver_tolerance)),
-            ("jacobian", p.jacobian.mjcf_name().into()),
+            // An island's Newton solve updates its factor row by row: dense
+            // rows cost nv^2 each, where a finger's sparse ones cost its
+            // chain (MuJoCo's "auto" picks dense below 60 dofs).
+            (
+                "jacobian",
+                if whole {
+                    p.jacobian.mjcf_name().into()
+                } else {
+                    "sparse".into()
+                },
+            ),
             ("cone", "elliptic".into()),
         ],
     );
@@ -137,7 +158,7 @@ fn write_hand(scene: &HandScene, fingers: bool) -> Result<String, ArmError> {
         write_arm_defaults(&mut w, frame, &scene.finger, &disc, damping, None, prefix);
         w.close();
     }
-    if fingers {
+    if !fingers.is_empty() {
         w.open("default", &[("class", "skin".into())]);
         w.leaf("pair", &scene.skin.pair_attributes());
         w.close();
@@ -145,7 +166,7 @@ fn write_hand(scene: &HandScene, fingers: bool) -> Result<String, ArmError> {
     w.close();
 
     w.open("worldbody", &[]);
-    for (i, frame) in frames.iter().enumerate() {
+    for (&i, frame) in fingers.iter().zip(&frames) {
         write_base_box(&mut w, i, frame);
     }
     write_palm(&mut w, &scene.palm);
@@ -165,7 +186,7 @@ fn write_hand(scene: &HandScene, fingers: bool) -> Result<String, ArmError> {
     if !p.disable_contacts {
         write_pairs(&mut w, scene, &prefixes);
     }
-    if fingers {
+    if whole {
         let arms: Vec<(&ArmSpec, &Discretization, &str)> = prefixes
             .iter()
             .map(|prefix| (&scene.finger, &disc, prefix.as_str()))

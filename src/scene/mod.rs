@@ -200,18 +200,13 @@ pub fn scene_xml(config: &Config, segments: usize) -> crate::error::Result<Strin
     })
 }
 
-/// The MJCF of the resting island `config`'s scene at `segments` solves
-/// alone (`physics.resting_island`) and the name of its body's joint, or
-/// None where the task has none.
-pub fn island_xml(
-    config: &Config,
-    segments: usize,
-) -> crate::error::Result<Option<(String, &'static str)>> {
+/// The MJCF of the contact islands `config`'s scene at `segments` solves
+/// alone (`physics.resting_island`), or None where the task has none.
+pub fn island_xmls(config: &Config, segments: usize) -> crate::error::Result<Option<Vec<String>>> {
     Ok(match config.task {
-        TaskKind::InHandManipulation => Some((
-            hand::write_hand_island(&hand_scene(config, segments)?)?,
-            "cube",
-        )),
+        TaskKind::InHandManipulation => {
+            Some(hand::write_hand_islands(&hand_scene(config, segments)?)?)
+        }
         _ => None,
     })
 }
