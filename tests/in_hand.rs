@@ -379,7 +379,8 @@ fn an_island_unlike_the_scene_is_refused_naming_what_differs() {
     let (cube_island, finger_island) = (&islands[0], &islands[1]);
     assert!(!cube_island.contains("f0_") && finger_island.contains("f0_"));
     // A heavier cube, another timestep, a missing pair, a finger hinge
-    // damped otherwise, a finger body the scene does not have: each refused.
+    // damped otherwise, a finger body the scene does not have, too few rows
+    // for its pairs: each refused.
     let mass = regex_free_replace(
         cube_island,
         "<inertial pos=\"0 0 0\" mass=\"",
@@ -390,6 +391,7 @@ fn an_island_unlike_the_scene_is_refused_naming_what_differs() {
     let end = first_pair + cube_island[first_pair..].find("/>").unwrap() + 2;
     let no_pair = format!("{}{}", &cube_island[..first_pair], &cube_island[end..]);
     let damping = regex_free_replace(finger_island, "damping=\"", "damping=\"1");
+    let cramped = regex_free_replace(cube_island, "njmax=\"24\"", "njmax=\"12\"");
     let renamed = regex_free_replace(finger_island, "name=\"f0_fingertip\"", "name=\"f0_tip\"");
     for (edited, says) in [
         (mass, "inertia differs"),
@@ -397,6 +399,10 @@ fn an_island_unlike_the_scene_is_refused_naming_what_differs() {
         (no_pair, "is not in the island"),
         (damping, "differs in the island"),
         (renamed, "island body f0_tip is not in the scene"),
+        (
+            cramped,
+            "has room for 8 contacts and 12 rows, its pairs need 8 and 24",
+        ),
     ] {
         let mut m = Model::from_xml(&xml).unwrap();
         let err = m

@@ -386,6 +386,14 @@ static int ccmj_island_set_fill(const mjModel* full, mjModel** islands, ccmj_isl
       CCMJ_ISLAND_FAIL("island %d has actuators or rows other than contacts", i);
     if (!ccmj_same_options(&full->opt, &is->opt))
       CCMJ_ISLAND_FAIL("island %d's <option> differs from the scene's", i);
+    // Room for a contact per pair and its rows: a fuller island would drop
+    // contacts the scene keeps.
+    int rows = 0;
+    for (int q = 0; q < is->npair; q++)
+      rows += is->opt.cone == mjCONE_ELLIPTIC ? is->pair_dim[q] : mjMAX(1, 2 * (is->pair_dim[q] - 1));
+    if (is->nconmax < is->npair || is->njmax < rows)
+      CCMJ_ISLAND_FAIL("island %d has room for %d contacts and %d rows, its pairs need %d and %d", i,
+                       is->nconmax, is->njmax, is->npair, rows);
     if (ccmj_island_bodies(full, is, tree_bit, out, err, errlen) ||
         ccmj_island_contacts(full, is, err, errlen))
       return 1;
@@ -530,12 +538,12 @@ static void ccmj_euler_step(const mjModel* m, const mjModel* free_m, int resting
   CCMJ_TM_START(t_position);
   ccmj_position_front(m, d, fold);
   const int island = islands ? ccmj_island_for(islands, d) : -1;
-  const int only_resting =
-      resting >= 0 && ccmj_only_resting_contacts(d, resting, resting_count);
   if (island >= 0) {
     CCMJ_TM_END(t_position, mjTIMER_POSITION);
     ccmj_forward_island(m, &islands->islands[island], &scratch[island], fold, d);
   } else {
+    const int only_resting =
+        resting >= 0 && ccmj_only_resting_contacts(d, resting, resting_count);
     ccmj_forward_back(m, (free_m && only_resting) ? free_m : m, d, t_position);
   }
   CCMJ_TM_END(t_forward, mjTIMER_FORWARD);
