@@ -67,6 +67,7 @@ ppo:
   actor_hidden: [64, 64]         # actor hidden widths (tanh)
   critic_hidden: [64, 64]        # critic hidden widths (tanh)
   init_log_std: -1.0             # initial log std of the Gaussian policy
+  noise_hold_steps: 1            # env steps each exploration draw is held (1: fresh every step)
   norm_obs: true                 # running observation normalization (saved with the policy)
   norm_reward: true              # scale rewards by the running return std
   obs_clip: 10.0                 # clip normalized observations to +-this

@@ -93,13 +93,17 @@ fn reference_loop(c: &Config, updates: usize) -> Vec<Vec<f32>> {
     let total_updates = c.train.total_steps.div_ceil(ppo.batch_size() as u64);
     for update in 0..updates {
         let actor = ActorSnapshot::of(&learner, update as u64).unwrap();
-        let mut noise = ActionNoise::for_rollout(c.train.seed, update as u64, 0..n);
+        let mut noise = ActionNoise::for_rollout(c.train.seed, update as u64, 0..n)
+            .with_hold(ppo.noise_hold_steps);
         buffer.clear();
         for _ in 0..ppo.num_steps {
             let act = actor.act(vec.obs(), Some(&mut noise)).unwrap();
             let infos = vec.step(&act.actions).unwrap().to_vec();
             let rewards: Vec<f32> = infos.iter().map(|i| i.reward as f32).collect();
             let dones: Vec<bool> = infos.iter().map(|i| i.done()).collect();
+            for i in (0..n).filter(|&i| dones[i]) {
+                noise.episode_ended(i);
+            }
             let mut scaled = learner.scale_rewards(&rewards, &dones);
             // Episodes the time limit cut bootstrap from their last value.
             let cut: Vec<usize> = (0..n)
@@ -145,6 +149,25 @@ fn one_env_thread_is_exactly_the_ppo_loop() {
     let c = config(1);
     let (trained, _) = run_trainer(&c, 5);
     assert!(trained == reference_loop(&c, 5), "bit for bit");
+}
+
+#[test]
+fn held_exploration_noise_is_the_loop_with_held_draws_for_any_thread_count() {
+    // A hold of 7 steps over 24-step rollouts and 100-step episodes: holds
+    // cut by a rollout's start and by an episode's end are both compared.
+    let mut c = config(1);
+    c.ppo.noise_hold_steps = 7;
+    let (held, _) = run_trainer(&c, 5);
+    assert!(held == reference_loop(&c, 5), "bit for bit");
+    assert!(
+        held != run_trainer(&config(1), 5).0,
+        "the hold changes the run"
+    );
+    c.train.env_threads = 3;
+    assert!(
+        held == run_trainer(&c, 5).0,
+        "3 env threads train what 1 does"
+    );
 }
 
 #[test]

@@ -45,6 +45,11 @@ pub struct PpoConfig {
     pub critic_hidden: Vec<usize>,
     /// Initial log standard deviation of the Gaussian policy (log of action units).
     pub init_log_std: f64,
+    /// Env steps each exploration draw is held for (1: a fresh draw every
+    /// step). A rate-limited actuator integrates its command, so white
+    /// per-step noise only random-walks the applied torque by one ramp step
+    /// at a time; a held draw moves it by up to k ramp steps.
+    pub noise_hold_steps: usize,
     /// Normalize observations with running statistics.
     pub norm_obs: bool,
     /// Scale rewards by the running std of the discounted return.
@@ -78,6 +83,7 @@ impl Default for PpoConfig {
             actor_hidden: vec![256, 256],
             critic_hidden: vec![256, 256],
             init_log_std: 0.0,
+            noise_hold_steps: 1,
             norm_obs: true,
             norm_reward: true,
             obs_clip: 10.0,
@@ -140,6 +146,7 @@ impl PpoConfig {
             ("num_steps", self.num_steps, 1 << 20),
             ("num_minibatches", self.num_minibatches, 1 << 20),
             ("update_epochs", self.update_epochs, 1000),
+            ("noise_hold_steps", self.noise_hold_steps, 10_000),
         ];
         for (field, n, max) in counts {
             if n == 0 || n > max {
@@ -215,6 +222,7 @@ mod tests {
             ),
             (Box::new(|c| c.obs_clip = f64::INFINITY), "ppo.obs_clip"),
             (Box::new(|c| c.adam_eps = 0.0), "ppo.adam_eps"),
+            (Box::new(|c| c.noise_hold_steps = 0), "ppo.noise_hold_steps"),
         ];
         for (edit, field) in cases {
             let mut c = PpoConfig::default();

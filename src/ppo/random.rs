@@ -20,9 +20,22 @@ pub(crate) const RUN_STREAM: u64 = 1;
 /// update's threads (two where there are two cores), whose halves sum the
 /// gradient in another order, so one core and two give the same run only
 /// to round-off.
+///
+/// With a hold of k steps (`ppo.noise_hold_steps`), each env's draw is kept
+/// for k steps, or until its episode ends (and at a rollout's start, so a
+/// resumed run still draws what an uninterrupted one would). Each step's
+/// noise is still standard normal, so the per-step log-probabilities PPO
+/// uses are those of the marginal Gaussian; what changes is that a draw
+/// acts for k steps, which a rate-limited actuator needs before a draw
+/// moves the torque it applies by more than one step's ramp.
 #[derive(Debug, Clone)]
 pub struct ActionNoise {
     streams: Vec<ChaCha8Rng>,
+    hold_steps: usize,
+    /// Each env's current draw (act_dim values per env) and the steps it
+    /// still holds for (0: draw afresh).
+    held: Vec<f64>,
+    steps_left: Vec<usize>,
 }
 
 impl ActionNoise {
@@ -38,7 +51,25 @@ impl ActionNoise {
                 rng
             })
             .collect();
-        ActionNoise { streams }
+        ActionNoise {
+            streams,
+            hold_steps: 1,
+            held: Vec::new(),
+            steps_left: Vec::new(),
+        }
+    }
+
+    /// The same streams, each draw held for `hold_steps` steps (at least 1).
+    pub fn with_hold(mut self, hold_steps: usize) -> ActionNoise {
+        self.hold_steps = hold_steps.max(1);
+        self
+    }
+
+    /// Env `env`'s episode ended: its next step draws afresh.
+    pub fn episode_ended(&mut self, env: usize) {
+        if let Some(left) = self.steps_left.get_mut(env) {
+            *left = 0;
+        }
     }
 
     /// Envs (rows) it draws for.
@@ -48,16 +79,23 @@ impl ActionNoise {
 
     /// Standard normal noise for one step, `act_dim` values per env, env
     /// `i`'s row from its own stream.
+    /// With a hold, a row is drawn only when the env's previous draw has
+    /// held its steps.
     pub(crate) fn draw(&mut self, act_dim: usize) -> Vec<f64> {
-        let mut out = vec![0.0; self.streams.len() * act_dim];
-        for (rng, row) in self
-            .streams
-            .iter_mut()
-            .zip(out.chunks_exact_mut(act_dim.max(1)))
-        {
-            fill_standard_normal(rng, row);
+        let rows = self.streams.len();
+        if self.held.len() != rows * act_dim {
+            self.held = vec![0.0; rows * act_dim];
+            self.steps_left = vec![0; rows];
         }
-        out
+        let envs = self.streams.iter_mut().zip(&mut self.steps_left);
+        for ((rng, left), row) in envs.zip(self.held.chunks_exact_mut(act_dim.max(1))) {
+            if *left == 0 {
+                fill_standard_normal(rng, row);
+                *left = self.hold_steps;
+            }
+            *left -= 1;
+        }
+        self.held.clone()
     }
 }
 
@@ -131,6 +169,32 @@ mod tests {
         assert_eq!(xs, again);
         fill_standard_normal(&mut rng_for(3, INIT_STREAM), &mut again);
         assert_ne!(xs, again);
+    }
+
+    #[test]
+    fn held_noise_repeats_for_its_steps_and_redraws_after_an_episode_ends() {
+        let fresh: Vec<Vec<f64>> = {
+            let mut n = ActionNoise::for_rollout(4, 2, 0..2);
+            (0..3).map(|_| n.draw(3)).collect()
+        };
+        let mut held = ActionNoise::for_rollout(4, 2, 0..2).with_hold(3);
+        let first = held.draw(3);
+        assert_eq!(
+            first, fresh[0],
+            "a hold's first draw is the unheld stream's"
+        );
+        assert_eq!(held.draw(3), first);
+        held.episode_ended(1);
+        let third = held.draw(3);
+        assert_eq!(&third[..3], &first[..3], "env 0 still holds");
+        assert_eq!(
+            &third[3..],
+            &fresh[1][3..],
+            "env 1 drew its stream's next row"
+        );
+        let fourth = held.draw(3);
+        assert_eq!(&fourth[..3], &fresh[1][..3], "env 0 redraws after 3 steps");
+        assert_eq!(&fourth[3..], &third[3..]);
     }
 
     #[test]

@@ -42,7 +42,7 @@ impl Rollouts {
         learner.observe_obs(vec.obs());
         let workers = VecEnv::chunk_sizes(vec.len(), vec.threads())
             .into_iter()
-            .map(|envs| RolloutWorker::new(learner, envs, ppo.num_steps))
+            .map(|envs| RolloutWorker::new(learner, envs, ppo.num_steps, ppo.noise_hold_steps))
             .collect::<Result<Vec<_>>>()?;
         Ok(Rollouts {
             buffer: RolloutBuffer::new(ppo.num_steps, vec.len(), vec.obs_dim(), vec.act_dim()),

@@ -49,6 +49,8 @@ pub(crate) struct RolloutWorker {
     /// The run's seed and the rollout being collected (the noise streams').
     seed: u64,
     rollout: u64,
+    /// Env steps each exploration draw is held for (`ppo.noise_hold_steps`).
+    noise_hold_steps: usize,
     envs: usize,
     /// Step t's rows.
     steps: Vec<StepRows>,
@@ -67,13 +69,19 @@ pub(crate) struct RolloutWorker {
 
 impl RolloutWorker {
     /// A worker for `envs` envs, acting with a copy of `learner`.
-    pub(crate) fn new(learner: &Learner, envs: usize, num_steps: usize) -> Result<Self> {
+    pub(crate) fn new(
+        learner: &Learner,
+        envs: usize,
+        num_steps: usize,
+        noise_hold_steps: usize,
+    ) -> Result<Self> {
         let (od, ad) = (learner.obs_dim(), learner.act_dim());
         let blank = StepInfo::default();
         Ok(RolloutWorker {
             snapshot: ActorSnapshot::of(learner, 0)?,
             seed: 0,
             rollout: 0,
+            noise_hold_steps,
             envs,
             steps: vec![StepRows::new(envs, od, ad); num_steps],
             next_obs: vec![vec![0.0; envs * od]; num_steps],
@@ -117,7 +125,8 @@ impl RolloutWorker {
         self.episodes.clear();
         let mut inference_s = 0.0;
         let first = chunk.first_env;
-        let mut noise = ActionNoise::for_rollout(self.seed, self.rollout, first..first + n);
+        let mut noise = ActionNoise::for_rollout(self.seed, self.rollout, first..first + n)
+            .with_hold(self.noise_hold_steps);
         let mut actor = SnapshotActor {
             snapshot: &self.snapshot,
             noise: &mut noise,
@@ -131,6 +140,9 @@ impl RolloutWorker {
             let rows = &mut self.steps[t];
             inference_s += step_envs(&mut actor, &mut batch, rows, &mut self.episodes)?;
             self.episode_starts.copy_from_slice(&rows.dones);
+            for (i, _) in rows.dones.iter().enumerate().filter(|(_, &d)| d) {
+                actor.noise.episode_ended(i);
+            }
             self.next_obs[t].copy_from_slice(batch.chunk.obs);
         }
         let ti = Instant::now();
