@@ -80,7 +80,11 @@ ppo:
   actor_hidden: [64, 64]         # actor hidden widths (tanh)
   critic_hidden: [64, 64]        # critic hidden widths (tanh)
   init_log_std: 0.0              # initial log std of the Gaussian policy
-  noise_hold_steps: 1            # env steps each exploration draw is held (1: fresh every step)
+  noise_hold_steps: 10           # env steps each exploration draw is held (1: fresh every step). Under the
+                                 # torque ramp (2 % of full torque per step) a fresh draw per step only
+                                 # random-walks the applied torque by ~20 % in an episode, and PPO learned
+                                 # to retreat from the cube on 3 of 3 tuning seeds; held 10 steps (0.1 s),
+                                 # every tuning seed turns the cube by 75k steps (EXPERIMENTS.md, issue 34)
   norm_obs: true                 # running observation normalization (saved with the policy)
   norm_reward: true              # scale rewards by the running return std
   obs_clip: 10.0                 # clip normalized observations to +-this
@@ -88,7 +92,8 @@ ppo:
   adam_eps: 1.0e-5               # Adam epsilon
 
 train:
-  total_steps: 2000000          # env steps to train (--steps)
+  total_steps: 300000           # env steps to train (--steps): tuning seeds 1-3 passed 90 % at N=10 by
+                                 # 51-76k steps with the held noise; 300k leaves 4x that
   segments: 10                   # segments per finger at one fidelity (--segments, or the curriculum off)
   env_threads: 2                 # rollout workers (--threads): each steps its chunk of the envs with its own
                                  # policy copy for the whole rollout; the update runs between rollouts (it
