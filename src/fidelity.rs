@@ -52,6 +52,15 @@
 //! off in every judged run (both runs would draw the same noise; off, the
 //! scripted sweeps are exactly the script).
 //!
+//! **Hand** (in-hand manipulation): the fingers touch the cube in every
+//! random episode, and after the first touch two steps' paths part
+//! chaotically, so the arm is judged until the cube first moves, the
+//! contact by the two scripted grasps (the cube's path and yaw). Over the
+//! whole of each random episode the cube's fate is classified
+//! ([`outcome::CubeFate`]: rests, moved, turned, reversed, off) on
+//! [`OUTCOME_SEEDS_PER_SEED`] times the judged seeds, and held to the
+//! reference's own floor exactly as the obstacle's outcomes are.
+//!
 //! **Block** (pushing): the block centre under two scripted pushes (the whole
 //! arm sweeping into it, and the base actuator alone), over the steps until
 //! the reference block has tipped by [`BLOCK_TIP_RAD`] (45 degrees, where a
@@ -211,7 +220,11 @@ impl Reference {
         // skipped, the scripted episodes judge the contact by the object.
         let pushing = config.task == TaskKind::BlockPush;
         let scripted_object = pushing || config.task == TaskKind::InHandManipulation;
-        let classify = outcomes && config.task == TaskKind::PlanarReachObstacle;
+        let classify = outcomes
+            && matches!(
+                config.task,
+                TaskKind::PlanarReachObstacle | TaskKind::InHandManipulation
+            );
         let mut r = Reference {
             config: config.clone(),
             segments: model.segments,
@@ -497,6 +510,7 @@ pub mod arc;
 pub mod contact;
 mod contact_plot;
 mod contact_report;
+mod cube_fate;
 pub mod outcome;
 mod paths;
 mod report;

@@ -23,7 +23,8 @@ use complexity_curriculum::task::TaskKind;
 #[test]
 fn every_default_setting_is_faithful_at_n_2_10_20() {
     // The obstacle's judge sets apart episodes whose outcome (which side
-    // of the obstacle) differs from the reference's (`fidelity::outcome`).
+    // of the obstacle) differs from the reference's, the hand's those whose
+    // cube ends otherwise (`fidelity::outcome`).
     for task in TaskKind::ALL {
         let config = Config::default_for(task);
         for n in [2, 10, 20] {
@@ -31,6 +32,12 @@ fn every_default_setting_is_faithful_at_n_2_10_20() {
             eprintln!("{}", serde_json::to_string(&r).unwrap());
             assert!(r.faithful, "{task} N={n}: {r:?}");
             assert!(r.seeds.len() == DEFAULT_SEEDS, "{task} N={n}: {r:?}");
+            if task == TaskKind::InHandManipulation {
+                // Every random episode's cube fate, held to the floor.
+                let o = r.outcome.as_ref().expect("the hand's cube fates");
+                assert_eq!(o.episodes, DEFAULT_SEEDS * 4, "{o:?}");
+                assert!(o.within_floor(), "{o:?}");
+            }
         }
     }
 }

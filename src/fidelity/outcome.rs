@@ -25,8 +25,11 @@
 //!
 //! An episode's [`Outcome`] is the sequence of sides of its contact steps,
 //! repeats merged (`near`, `near-round`), or `free` when it never pressed
-//! into the obstacle.
+//! into the obstacle. On the hand it is where the cube ended
+//! ([`CubeFate`], `super::cube_fate`): the same judge then sets apart the
+//! random episodes whose cube ends otherwise than the reference's.
 
+pub use super::cube_fate::CubeFate;
 use crate::mujoco::{Data, GeomId};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -62,31 +65,41 @@ impl Side {
     }
 }
 
-/// The sides of an episode's contact steps in order, repeats merged; empty
-/// when the arm never pressed into the obstacle.
-#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize)]
-pub struct Outcome {
+/// An episode's discrete outcome: around the obstacle, the sides of its
+/// contact steps in order, repeats merged (empty when the arm never pressed
+/// into it); on the hand, where the cube ended ([`CubeFate`]).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Outcome {
     /// The sides, in order.
-    pub sides: Vec<Side>,
+    Obstacle(Vec<Side>),
+    /// The cube's fate at the episode's end.
+    Cube(CubeFate),
+}
+
+impl Default for Outcome {
+    fn default() -> Self {
+        Outcome::Obstacle(Vec::new())
+    }
 }
 
 impl Outcome {
     fn push(&mut self, side: Side) {
-        if self.sides.last() != Some(&side) {
-            self.sides.push(side);
+        if let Outcome::Obstacle(sides) = self {
+            if sides.last() != Some(&side) {
+                sides.push(side);
+            }
         }
     }
 
-    /// `free`, or the sides joined by `-` (`near-round`).
+    /// `free`, or the sides joined by `-` (`near-round`); the cube's fate.
     pub fn label(&self) -> String {
-        if self.sides.is_empty() {
-            "free".into()
-        } else {
-            self.sides
-                .iter()
-                .map(|s| s.name())
-                .collect::<Vec<_>>()
-                .join("-")
+        match self {
+            Outcome::Obstacle(sides) if sides.is_empty() => "free".into(),
+            Outcome::Obstacle(sides) => {
+                sides.iter().map(|s| s.name()).collect::<Vec<_>>().join("-")
+            }
+            Outcome::Cube(fate) => fate.name().into(),
         }
     }
 }

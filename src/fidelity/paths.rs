@@ -3,10 +3,11 @@
 //! (backbone, block, tilt, the obstacle outcome), with the distance between
 //! two such paths.
 
-use super::outcome::{Outcome, Tracker};
+use super::outcome::{CubeFate, Outcome, Tracker};
 use super::TOUCH_M;
 use crate::env::{Env, EnvModel};
 use crate::error::Result;
+use crate::task::in_hand_geometry::PALM;
 use crate::task::planar_reach_obstacle::OBSTACLE_CENTRE_M;
 use crate::task::TaskKind;
 use rand::{Rng, SeedableRng};
@@ -65,7 +66,8 @@ pub(super) struct Path {
     pub(super) tilt_rad: Vec<f64>,
     /// The cube's unwrapped yaw (the hand), rad.
     pub(super) yaw_rad: Vec<f64>,
-    /// Around the obstacle: the episode's outcome.
+    /// Around the obstacle: the episode's outcome; on the hand, the
+    /// cube's fate.
     pub(super) outcome: Option<Outcome>,
     pub(super) diverged: bool,
 }
@@ -133,12 +135,14 @@ pub(super) fn run_path<A: AsRef<[f32]>>(
         diverged: false,
     };
     let start = block_range.as_ref().map(|r| point(&obs, r));
+    let mut terminated = false;
     for a in actions {
         let info = env.step_held_watched(a.as_ref(), &mut obs, |d| {
             if let Some(t) = tracker.as_mut() {
                 t.watch(d);
             }
         });
+        terminated |= info.terminated;
         if info.done() {
             env.reset(&mut obs)?;
         }
@@ -166,6 +170,15 @@ pub(super) fn run_path<A: AsRef<[f32]>>(
     }
     path.diverged |= env.divergences() > 0;
     path.outcome = tracker.map(|t| t.outcome().clone());
+    if let (TaskKind::InHandManipulation, Some(start)) = (model.task_kind(), start) {
+        let fate = if terminated {
+            CubeFate::Off
+        } else {
+            let yaw = path.yaw_rad.last().copied().unwrap_or(0.0);
+            CubeFate::of_path(start, &path.block, yaw, PALM.top_z_m())
+        };
+        path.outcome = Some(Outcome::Cube(fate));
+    }
     Ok(path)
 }
 
