@@ -222,3 +222,39 @@ fn the_floor_row_perturbs_the_top_n_itself_and_stays_near_it() {
     );
     assert!(r.markdown().contains("(floor)"));
 }
+
+#[test]
+fn the_hands_report_reads_the_fingers_on_the_cube_not_the_palm_under_it() {
+    // Every finger closing on the cube, every side axis the same way round.
+    let config = Config::default_for(TaskKind::InHandManipulation);
+    let mut grasp = |_: &[f32]| {
+        Ok::<_, complexity_curriculum::Error>(vec![-0.6f32, 0.8, -0.6, 0.8, -0.6, 0.8, -0.6, 0.8])
+    };
+    let model = EnvModel::build(&config, 5).unwrap();
+    let t = trace_episode(&model, 0, 0, Actor::Policy(&mut grasp)).unwrap();
+    // The cube rests on the palm's ring from the start: no contact of the
+    // arm's until a finger reaches it, then the fingers press on it.
+    let onset = t.onset_step().expect("the fingers reach the cube");
+    assert!(onset > 0, "the palm's contacts are not the arm's");
+    assert!(t.steps[..onset].iter().all(|s| s.normal_n == 0.0));
+    let touching: Vec<_> = t.steps.iter().filter(|s| s.touching()).collect();
+    assert!(
+        touching.len() > t.steps.len() / 2,
+        "{} of {}",
+        touching.len(),
+        t.steps.len()
+    );
+    assert!(
+        touching.iter().all(|s| s.normal_n > 0.0),
+        "forces read over the whole hand"
+    );
+    assert!(
+        touching.iter().any(|s| s.segments_touching >= 4),
+        "several fingers' skins"
+    );
+    assert_eq!(t.points_per_step, 40, "10 backbone points per finger");
+    // Open and closed loop agree for a policy blind to its observation.
+    let r = contact_report(&config, 5, &[2], 1, 0, &mut grasp, || {}).unwrap();
+    assert_eq!(r.rows[0].open_loop, r.rows[0].closed_loop);
+    assert!(r.top.contact_share > 0.5, "{:?}", r.top);
+}

@@ -52,7 +52,8 @@ pub struct FidelityArgs {
     /// run's config).
     #[arg(long)]
     pub config: Option<PathBuf>,
-    /// A trained pushing policy's contact with the block: its episodes at
+    /// A trained pushing (or hand) policy's contact with the block (the
+    /// cube): its episodes at
     /// --segments against the same starts at every N of --at, open loop
     /// (its actions replayed) and closed loop (the policy acting there);
     /// tables, a JSON line and a figure (needs --run).

@@ -1,4 +1,5 @@
-//! How the arm touches the block: a trace of the arm-block contact through
+//! How the arm touches the object it moves (pushing's block, the hand's
+//! cube): a trace of the arm-object contact through
 //! an episode (how many contact points, how deep, how hard, where on the
 //! block), recorded at every physics step and summed per action step, and
 //! the comparison of such traces across N.
@@ -15,6 +16,7 @@
 use crate::env::{Env, EnvModel};
 use crate::error::{Error, Result};
 use crate::mujoco::{Contact, Data, GeomId};
+use crate::task::TaskKind;
 use nalgebra as na;
 use serde::Serialize;
 use std::sync::Arc;
@@ -62,9 +64,13 @@ pub struct EpisodeTrace {
     pub actions: Vec<Vec<f32>>,
     /// One entry per action step.
     pub steps: Vec<ContactStep>,
-    /// The 20 backbone points after every step, plane coordinates, m.
+    /// The backbone points after every step, m: the planar arm's 20 in
+    /// plane coordinates (z = 0), the hand's 10 per finger in the world's.
     #[serde(skip)]
-    pub backbone_m: Vec<[f64; 2]>,
+    pub backbone_m: Vec<[f64; 3]>,
+    /// Backbone points per step in `backbone_m`.
+    #[serde(skip)]
+    pub points_per_step: usize,
     /// Whether the episode ended in success.
     pub success: bool,
     /// Task distance at the episode's end, cm.
@@ -87,42 +93,53 @@ pub enum Actor<'a> {
     Replay(&'a [Vec<f32>]),
 }
 
-/// The named things of a pushing scene the trace reads.
+/// The named things of a scene the trace reads: the object the arm moves
+/// and the body it rests on (pushing's floor, the hand's palm and its ring:
+/// the world's geoms), whose contacts with it are not the arm's.
 struct BlockGeoms {
     block_geom: GeomId,
     block_body: crate::mujoco::BodyId,
-    floor_geom: GeomId,
+    support_body: crate::mujoco::BodyId,
 }
 
 impl BlockGeoms {
     fn find(model: &EnvModel) -> Result<BlockGeoms> {
         let m = &model.model;
-        let block_geom = m.geom("block").map_err(|_| {
+        let (object, support) = match model.task_kind() {
+            TaskKind::InHandManipulation => ("cube", "palm"),
+            _ => ("block", "floor"),
+        };
+        let block_geom = m.geom(object).map_err(|_| {
             Error::Usage(format!(
-                "contact report: task {} has no block to touch",
+                "contact report: task {} has no block or cube to touch",
                 model.task_kind().name()
             ))
         })?;
         Ok(BlockGeoms {
             block_geom,
             block_body: m.geom_body(block_geom),
-            floor_geom: m.geom("floor")?,
+            support_body: m.geom_body(m.geom(support)?),
         })
     }
 
     /// The arm-block contacts among `all`, with the block as second geom's
     /// sign convention (normal from arm to block).
-    fn arm_block<'c>(&self, all: &'c [Contact]) -> impl Iterator<Item = (Contact, GeomId)> + 'c {
-        let (block, floor) = (self.block_geom, self.floor_geom);
+    fn arm_block<'c>(
+        &self,
+        model: &'c crate::mujoco::Model,
+        all: &'c [Contact],
+    ) -> impl Iterator<Item = (Contact, GeomId)> + 'c {
+        let (block, support) = (self.block_geom, self.support_body);
+        let arm = move |g: GeomId| model.geom_body(g) != support;
         all.iter().filter_map(move |c| {
             let [g1, g2] = c.geoms;
-            if g1 == block && g2 != floor {
+            if g1 == block && arm(g2) {
                 // Normal from block to arm: flip it (and the force stays a
                 // magnitude along it).
                 let mut c = *c;
                 c.normal = c.normal.map(|x| -x);
                 Some((c, g2))
-            } else if g2 == block && g1 != floor {
+            } else if g2 == block && arm(g1) {
                 Some((*c, g1))
             } else {
                 None
@@ -144,14 +161,14 @@ struct StepAccumulator {
 }
 
 impl StepAccumulator {
-    fn watch(&mut self, geoms: &BlockGeoms, data: &Data) {
+    fn watch(&mut self, geoms: &BlockGeoms, model: &crate::mujoco::Model, data: &Data) {
         self.physics_steps += 1;
         let contacts = data.contacts();
         let mut count = 0;
         let mut touching: Vec<GeomId> = Vec::new();
         let (mut normal, mut friction) = (0.0, 0.0);
         let mut weighted = na::Vector3::zeros();
-        for (c, arm_geom) in geoms.arm_block(&contacts) {
+        for (c, arm_geom) in geoms.arm_block(model, &contacts) {
             count += 1;
             if !touching.contains(&arm_geom) {
                 touching.push(arm_geom);
@@ -193,19 +210,22 @@ impl StepAccumulator {
     }
 }
 
-/// The block's centre in plane coordinates and its tilt, from the state.
+/// The block's centre in plane coordinates (the hand's cube: world x, y)
+/// and its tilt, from the state.
 fn block_pose(model: &EnvModel, data: &Data) -> ([f64; 2], f64) {
     let m = &model.model;
-    let Ok(joint) = m.joint("block") else {
+    let hand = model.task_kind() == TaskKind::InHandManipulation;
+    let Ok(joint) = m.joint(if hand { "cube" } else { "block" }) else {
         return ([f64::NAN; 2], f64::NAN);
     };
     let q = &data.qpos()[m.jnt_qposadr(joint)..m.jnt_qposadr(joint) + 7];
-    let frame = model.task_kind().frame();
     let cos = 1.0 - 2.0 * (q[4] * q[4] + q[5] * q[5]);
-    (
-        frame.to_plane([q[0], q[1], q[2]]),
-        cos.clamp(-1.0, 1.0).acos(),
-    )
+    let centre = if hand {
+        [q[0], q[1]]
+    } else {
+        model.task_kind().frame().to_plane([q[0], q[1], q[2]])
+    };
+    (centre, cos.clamp(-1.0, 1.0).acos())
 }
 
 /// Plays one episode on `model` from the reset of env stream `stream` of
@@ -226,6 +246,7 @@ pub fn trace_episode(
         actions: Vec::new(),
         steps: Vec::new(),
         backbone_m: Vec::new(),
+        points_per_step: 0,
         success: false,
         final_distance_cm: f64::NAN,
     };
@@ -239,9 +260,16 @@ pub fn trace_episode(
             },
         };
         let mut acc = StepAccumulator::default();
-        let info = env.step_held_watched(&action, &mut obs, |d| acc.watch(&geoms, d));
+        let info = env.step_held_watched(&action, &mut obs, |d| acc.watch(&geoms, &model.model, d));
         trace.steps.push(acc.finish(model, &env, info.distance_cm));
-        trace.backbone_m.extend_from_slice(env.backbone_pos_m());
+        let before = trace.backbone_m.len();
+        if env.points_m().is_empty() {
+            let plane = env.backbone_pos_m().iter().map(|p| [p[0], p[1], 0.0]);
+            trace.backbone_m.extend(plane);
+        } else {
+            trace.backbone_m.extend_from_slice(env.points_m());
+        }
+        trace.points_per_step = trace.backbone_m.len() - before;
         trace.actions.push(action);
         trace.success = info.success;
         trace.final_distance_cm = info.distance_cm;

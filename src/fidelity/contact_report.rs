@@ -259,13 +259,14 @@ fn compare(top: &EpisodeTrace, low: &EpisodeTrace) -> Pair {
     };
     // The free arm: backbone points up to the earlier first contact.
     let free = on_t.unwrap_or(w).min(on_l.unwrap_or(w)).min(w);
-    let pts = crate::task::BACKBONE_POINTS;
+    let pts = top.points_per_step.min(low.points_per_step);
     let mut sq = 0.0;
     for k in 0..free {
         for p in 0..pts {
-            let a = top.backbone_m[k * pts + p];
-            let b = low.backbone_m[k * pts + p];
-            sq += dist_mm(a, b).powi(2);
+            let a = top.backbone_m[k * top.points_per_step + p];
+            let b = low.backbone_m[k * low.points_per_step + p];
+            let d2: f64 = a.iter().zip(&b).map(|(x, y)| (x - y).powi(2)).sum();
+            sq += d2 * 1e6;
         }
     }
     Pair {
@@ -311,6 +312,13 @@ pub fn contact_report(
             "fidelity --contact: N={n} is the reference N (--segments); --at lists the others"
         )));
     }
+    // After a contact-island step the contact forces live in the island's
+    // own state (`Data::contacts` reports them as zero): the traces solve
+    // every step over the whole scene, the same motion to the solver's
+    // tolerance (tests/in_hand.rs).
+    let mut whole = config.clone();
+    whole.physics.resting_island = false;
+    let config = &whole;
     let top_model = EnvModel::build(config, top)?;
     let reference: Vec<EpisodeTrace> = (0..episodes as u64)
         .map(|e| {
