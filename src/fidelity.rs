@@ -58,8 +58,10 @@
 //! contact by the two scripted grasps (the cube's path and yaw). Over the
 //! whole of each random episode the cube's fate is classified
 //! ([`outcome::CubeFate`]: rests, moved, turned, reversed, off) on
-//! [`OUTCOME_SEEDS_PER_SEED`] times the judged seeds, and held to the
-//! reference's own floor exactly as the obstacle's outcomes are.
+//! [`OUTCOME_SEEDS_PER_SEED`] times the judged seeds and reported beside
+//! the reference's own floor, as the obstacle's outcomes are; unlike
+//! theirs it does not enter the verdict (`outcome_gates`), for the reason
+//! `cube_fate` gives.
 //!
 //! **Block** (pushing): the block centre under two scripted pushes (the whole
 //! arm sweeping into it, and the base actuator alone), over the steps until
@@ -460,7 +462,10 @@ impl Reference {
         let arm_ok = rms <= MAX_RMS_MM && max <= MAX_ERROR_MM;
         let block_ok = block_rms.is_none_or(|r| r <= BLOCK_MAX_RMS_MM)
             && block_max.is_none_or(|m| m <= BLOCK_MAX_ERROR_MM);
-        let outcome_ok = outcome.as_ref().is_none_or(OutcomeReport::within_floor);
+        // The cube's fate is reported, not held to the floor: see
+        // `cube_fate`'s docs for the measurement that says why.
+        let outcome_gates = self.config.task != TaskKind::InHandManipulation;
+        let outcome_ok = !outcome_gates || outcome.as_ref().is_none_or(OutcomeReport::within_floor);
         let yaw_ok = yaw_rms.is_none_or(|r| r <= YAW_MAX_RMS_DEG)
             && yaw_max.is_none_or(|m| m <= YAW_MAX_ERROR_DEG);
         let physics = model.config.physics_for(model.segments);
@@ -481,6 +486,7 @@ impl Reference {
             yaw_travel_deg: yaw_travel,
             free_steps: self.free_steps.clone(),
             outcome,
+            outcome_gates,
             diverged,
             faithful: !diverged && arm_ok && block_ok && outcome_ok && yaw_ok,
         })

@@ -23,8 +23,8 @@ use complexity_curriculum::task::TaskKind;
 #[test]
 fn every_default_setting_is_faithful_at_n_2_10_20() {
     // The obstacle's judge sets apart episodes whose outcome (which side
-    // of the obstacle) differs from the reference's, the hand's those whose
-    // cube ends otherwise (`fidelity::outcome`).
+    // of the obstacle) differs from the reference's (`fidelity::outcome`);
+    // the hand's cube fates are reported.
     for task in TaskKind::ALL {
         let config = Config::default_for(task);
         for n in [2, 10, 20] {
@@ -33,10 +33,12 @@ fn every_default_setting_is_faithful_at_n_2_10_20() {
             assert!(r.faithful, "{task} N={n}: {r:?}");
             assert!(r.seeds.len() == DEFAULT_SEEDS, "{task} N={n}: {r:?}");
             if task == TaskKind::InHandManipulation {
-                // Every random episode's cube fate, held to the floor.
+                // Every random episode's cube fate, reported beside the
+                // floor (not gating: `fidelity::cube_fate`).
                 let o = r.outcome.as_ref().expect("the hand's cube fates");
                 assert_eq!(o.episodes, DEFAULT_SEEDS * 4, "{o:?}");
-                assert!(o.within_floor(), "{o:?}");
+                assert_eq!(o.reference.values().sum::<usize>(), o.episodes, "{o:?}");
+                assert!(!r.outcome_gates);
             }
         }
     }

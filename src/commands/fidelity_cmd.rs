@@ -224,7 +224,12 @@ pub fn summary_line(r: &FidelityReport) -> String {
         .as_ref()
         .map(|o| {
             format!(
-                "; outcomes differ in {:.1} % of {} episodes (floor {:.1} %){}",
+                "; {} differ in {:.1} % of {} episodes (floor {:.1} %){}{}",
+                if r.outcome_gates {
+                    "outcomes"
+                } else {
+                    "cube fates"
+                },
                 100.0 * o.differs_share,
                 o.episodes,
                 100.0 * o.floor_share,
@@ -232,6 +237,11 @@ pub fn summary_line(r: &FidelityReport) -> String {
                     String::new()
                 } else {
                     format!(", set apart: {}", o.differing.join(", "))
+                },
+                if r.outcome_gates {
+                    ""
+                } else {
+                    " (reported, not judged)"
                 }
             )
         })

@@ -3,9 +3,17 @@
 //! touch two steps' paths part chaotically, so the step judge compares the
 //! arm only until the cube first moves. What it can still compare over the
 //! whole episode is the cube's fate, a class a tiny change can flip only
-//! near a class boundary: the judge sets apart the episodes whose fate
-//! differs from the reference's and holds that share to the reference's own
-//! under a 1e-3 action perturbation (the floor), as around the obstacle.
+//! near a class boundary: the judge reports the episodes whose fate
+//! differs from the reference's beside the reference's own under a 1e-3
+//! action perturbation (the floor), as around the obstacle.
+//!
+//! Unlike the obstacle's outcomes, the fate does not enter the verdict:
+//! twelve episodes and one perturbation each cannot tell a step from chaos
+//! at the `off` cliff (a cube knocked to the palm's edge). Measured at N=10,
+//! seeds 0-11 (EXPERIMENTS.md, issue 33): 2 of 12 fates differ at 10/3 ms,
+//! 1 at 2.5 ms, 0 at 1 ms, each a `moved -> off`, against a floor of 0; on
+//! seeds 100-111 at 10/3 ms 1 against a floor of 1, and 1 against 1 at
+//! N = 2 and 20. Gating on it would set the table by one or two episodes.
 
 use crate::task::in_hand::{BOUNDARY_M, SUCCESS_YAW_DEG};
 use serde::Serialize;

@@ -46,9 +46,15 @@ pub struct FidelityReport {
     /// The hand: the smallest turn the reference cube made within a
     /// grasp's compared steps, degrees (the scale of the yaw errors).
     pub yaw_travel_deg: Option<f64>,
-    /// Reaching around the obstacle: how the episodes' discrete outcomes
-    /// compare with the reference's, and the reference's own floor.
+    /// Reaching around the obstacle and the hand: how the episodes'
+    /// discrete outcomes (the obstacle's sides, the cube's fate) compare
+    /// with the reference's, and the reference's own floor. Around the
+    /// obstacle the verdict holds them to the floor; on the hand they are
+    /// reported beside it (`outcome_gates`).
     pub outcome: Option<OutcomeReport>,
+    /// Whether `faithful` holds the outcomes to the floor (around the
+    /// obstacle) or only reports them (the hand: see `fidelity::cube_fate`).
+    pub outcome_gates: bool,
     /// The candidate diverged (MuJoCo reset the state) during an episode.
     pub diverged: bool,
     /// Whether all errors are within their tolerances, no more outcomes

@@ -48,6 +48,7 @@ fn diverged_report(reference: &Reference, dt_s: f64, integrator: Integrator) -> 
         yaw_travel_deg: None,
         free_steps: Vec::new(),
         outcome: None,
+        outcome_gates: false,
         diverged: true,
         faithful: false,
     }
