@@ -49,8 +49,9 @@ enum Command {
     Export(export_cmd::ExportArgs),
     /// Draw PNG frames and a filmstrip of an episode from an MCAP recording or a run.
     Render(render_cmd::RenderArgs),
-    /// Reaching: the share of targets some constant action reaches in an
-    /// episode (a success rate any policy can attain under the torque ramp).
+    /// Reaching (with or without the obstacle): the share of targets some
+    /// constant or two-phase action reaches in an episode, under the task's
+    /// action noise (a success rate any policy can attain under the torque ramp).
     Reachable(reachable_cmd::ReachableArgs),
     /// Redraw a run's plots/training.png from its metrics.csv.
     Plot(plot_cmd::PlotArgs),

@@ -10,5 +10,5 @@ pub use bench::{
     RecordedActions,
 };
 pub use model::{EnvModel, SavedState};
-pub use single::{Env, EnvTiming, EpisodeStats, StepInfo};
+pub use single::{Env, EnvSnapshot, EnvTiming, EpisodeStats, StepInfo};
 pub use vec_env::{ChunkWorker, EnvChunk, VecEnv};

@@ -1,7 +1,7 @@
 //! One environment: a task over one MuJoCo `Data`, with SoMoGym's action
 //! handling (held actions, torque ramp) and automatic reset.
 
-use super::model::EnvModel;
+use super::model::{EnvModel, SavedState};
 use crate::arm::Backbone;
 use crate::error::Result;
 use crate::mujoco::Data;
@@ -70,6 +70,21 @@ impl StepInfo {
     pub fn done(&self) -> bool {
         self.terminated || self.truncated
     }
+}
+
+/// An env part-way through an episode, to branch several continuations
+/// from the same state ([`Env::snapshot`], [`Env::restore`]).
+#[derive(Debug, Clone)]
+pub struct EnvSnapshot {
+    state: SavedState,
+    time_s: f64,
+    rng: ChaCha8Rng,
+    goal: Goal,
+    applied_n_m: Vec<f64>,
+    held: Vec<f32>,
+    step_in_episode: usize,
+    episode_return: f64,
+    last: Evaluation,
 }
 
 /// One environment. Its RNG is its own, so results do not depend on which
@@ -215,6 +230,38 @@ impl Env {
         self.observe(obs);
         self.timing.observe_s += t.elapsed().as_secs_f64();
         Ok(())
+    }
+
+    /// Captures the episode so far: the simulation state, the ramp's
+    /// applied torques, the step count and the RNG.
+    pub fn snapshot(&self) -> EnvSnapshot {
+        EnvSnapshot {
+            state: SavedState::capture(&self.data),
+            time_s: self.data.time_s(),
+            rng: self.rng.clone(),
+            goal: self.goal,
+            applied_n_m: self.applied_n_m.clone(),
+            held: self.held.clone(),
+            step_in_episode: self.step_in_episode,
+            episode_return: self.episode_return,
+            last: self.last,
+        }
+    }
+
+    /// Returns to a [`Env::snapshot`] of this env's scene: the steps that
+    /// follow are those that followed the snapshot (bit for bit), and
+    /// `obs` gets its observation.
+    pub fn restore(&mut self, snapshot: &EnvSnapshot, obs: &mut [f32]) {
+        snapshot.state.restore(&mut self.data);
+        self.data.set_time_s(snapshot.time_s);
+        self.rng = snapshot.rng.clone();
+        self.goal = snapshot.goal;
+        self.applied_n_m.copy_from_slice(&snapshot.applied_n_m);
+        self.held.copy_from_slice(&snapshot.held);
+        self.step_in_episode = snapshot.step_in_episode;
+        self.episode_return = snapshot.episode_return;
+        self.observe(obs);
+        self.last = snapshot.last;
     }
 
     fn observe(&mut self, obs: &mut [f32]) {
