@@ -105,7 +105,13 @@ fn bad_arguments_exit_2_naming_the_argument_and_write_nothing() {
 fn reachable_and_plot_refuse_bad_input_with_exit_2() {
     assert_usage_error(&["reachable", "--grid", "1"], &["--grid", "2..=21"]);
     assert_usage_error(&["reachable", "--segments", "0"], &["--segments"]);
-    let obstacle = ["reachable", "--task", "planar_reach_obstacle", "--grid", "2"];
+    let obstacle = [
+        "reachable",
+        "--task",
+        "planar_reach_obstacle",
+        "--grid",
+        "2",
+    ];
     assert_usage_error(
         &[&obstacle[..], &["--two-phase", "50,100"]].concat(),
         &["--two-phase", "1..=99", "100"],

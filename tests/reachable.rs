@@ -113,7 +113,10 @@ fn a_target_counts_as_reached_exactly_when_some_constant_action_ends_within_the_
     }
     // Some targets beyond the obstacle are reached and some are not.
     assert!(count > 0 && count < outcomes.len(), "{count}");
-    assert_eq!(report.reachable_fraction, count as f64 / outcomes.len() as f64);
+    assert_eq!(
+        report.reachable_fraction,
+        count as f64 / outcomes.len() as f64
+    );
 }
 
 #[test]

@@ -83,14 +83,35 @@ pub fn run(args: &DiagnoseArgs, out: Out) -> Result<()> {
     let (signals, failures) = (with("-signals.png"), with("-failures.png"));
     draw_signals(&runs, &signals)?;
     draw_failures(&runs, task, &failures)?;
+    let episodes = with("-episodes.csv");
+    crate::fsutil::write_atomic(&episodes, episodes_csv(&runs, task).as_bytes())?;
     out(&markdown(&runs));
     out(&format!(
-        "figures: {} (learning signals), {} (where the policy fails)",
+        "figures: {} (learning signals), {} (where the policy fails); every episode: {}",
         signals.display(),
-        failures.display()
+        failures.display(),
+        episodes.display()
     ));
     for r in &runs {
         out(&json_line(r)?);
     }
     Ok(())
+}
+
+/// Every evaluated episode of every run, one CSV row each: the run, where
+/// it started (the failure map's point, cm), success and final distance.
+fn episodes_csv(runs: &[crate::diagnose::RunDiagnosis], task: TaskKind) -> String {
+    let mut text = String::from("run,start_lateral_cm,start_along_cm,success,final_distance_cm\n");
+    for r in runs {
+        for e in &r.episodes {
+            let [x, y] = crate::diagnose::start_point(task, &e.start_obs).unwrap_or([f64::NAN; 2]);
+            text += &format!(
+                "{},{x:.4},{y:.4},{},{:.4}\n",
+                r.run.display(),
+                u8::from(e.success),
+                e.final_distance_cm
+            );
+        }
+    }
+    text
 }
