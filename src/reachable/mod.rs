@@ -315,16 +315,23 @@ pub fn reachable_with(
     bar.finish_and_clear();
 
     let m = if noisy { spec.candidates } else { 1 };
-    // Per target: the nearest constant candidates and the nearest of all.
+    // Per target: the nearest constant candidates, and those with the
+    // nearest of all.
     let near: Vec<(Vec<(usize, f64)>, Vec<(usize, f64)>)> = goals
         .par_iter()
         .map(|&g| {
             let c = nearest(&tips[..constants], g, m);
-            let all = if spec.two_phase.is_some() {
-                nearest(&tips, g, m)
-            } else {
-                c.clone()
-            };
+            // The wider class chooses among its own nearest and the
+            // constant class's (a noise-robust constant stays a candidate).
+            let mut all = c.clone();
+            if spec.two_phase.is_some() {
+                for n in nearest(&tips, g, m) {
+                    if !all.iter().any(|&(i, _)| i == n.0) {
+                        all.push(n);
+                    }
+                }
+                all.sort_by(|a, b| a.1.total_cmp(&b.1));
+            }
             (c, all)
         })
         .collect();

@@ -40,13 +40,23 @@ impl OpenLoop {
 }
 
 /// The `k`-th point of the grid of `grid` (>= 2) values per actuator in
-/// [-limit, limit].
+/// [-limit, limit], where the ramp reaches at most `limit` of full torque
+/// in the time the command is held. The grid's ends then command full
+/// torque (+-1): noise free the same as +-limit (the ramp gets no further
+/// in time), and under action noise they keep the ramp at its full rate,
+/// where a command of +-limit plus noise would slow it near the end.
 pub fn grid_action(k: usize, grid: usize, actuators: usize, limit: f64) -> Vec<f32> {
     let mut rest = k;
     (0..actuators)
         .map(|_| {
             let i = rest % grid;
             rest /= grid;
+            if i == 0 {
+                return -1.0;
+            }
+            if i == grid - 1 {
+                return 1.0;
+            }
             let u = i as f64 / (grid - 1) as f64;
             (limit * (2.0 * u - 1.0)) as f32
         })
@@ -142,8 +152,7 @@ pub fn two_phase_tips(
     let prefixes: Vec<(usize, Vec<f32>)> = switch_steps
         .iter()
         .flat_map(|&k| {
-            // A first command beyond what the ramp reaches by step k acts as
-            // the largest one it reaches.
+            // Inside what the ramp reaches by step k (`grid_action`).
             let reach = (rate * k as f64 * dt).min(1.0);
             (0..firsts).map(move |i| (k, grid_action(i, first_grid, actuators, reach)))
         })
@@ -216,18 +225,21 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_grid_spans_every_corner_once() {
+    fn the_grid_spans_every_corner_once_its_ends_at_full_command() {
         let grid = 3;
         let all: Vec<Vec<f32>> = (0..grid * grid)
             .map(|k| grid_action(k, grid, 2, 0.4))
             .collect();
-        assert_eq!(all[0], vec![-0.4, -0.4]);
-        assert_eq!(all[8], vec![0.4, 0.4]);
+        assert_eq!(all[0], vec![-1.0, -1.0]);
+        assert_eq!(all[8], vec![1.0, 1.0]);
         assert_eq!(all[4], vec![0.0, 0.0]);
         let mut sorted = all.clone();
         sorted.sort_by(|a, b| a.partial_cmp(b).unwrap());
         sorted.dedup();
         assert_eq!(sorted.len(), 9);
+        // Inside, the grid spans the ramp's reach evenly.
+        assert_eq!(grid_action(1, 5, 1, 0.4), vec![-0.2]);
+        assert_eq!(grid_action(3, 5, 1, 0.4), vec![0.2]);
     }
 
     #[test]
