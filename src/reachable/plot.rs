@@ -115,13 +115,15 @@ pub(super) fn draw(
                 .map_err(|e| e.to_string())?
                 .label("target region")
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+            let rest = RGBColor(60, 60, 200).stroke_width(3);
             chart
                 .draw_series(std::iter::once(PathElement::new(
                     vec![(0.0, 0.0), (0.0, 10.0)],
-                    BLACK.mix(0.4),
+                    rest,
                 )))
                 .map_err(|e| e.to_string())?
-                .label("arm at rest");
+                .label("arm at rest (its centre line)")
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], rest));
         }
         let some = if report.draws > 0 {
             "target reached on some draws"
