@@ -3,3 +3,6 @@
 # torque. `reachable --config` on it says how much of the ceiling the ramp costs.
 env:
   torque_rate_per_s: 1.0
+physics:
+  physics_dt_s: 0.0025           # auto is measured for ramps up to 0.4/s only; 2.5 ms is finer
+                                 # than the obstacle's 10/3 ms from N=4 (the quasi-static arm)
