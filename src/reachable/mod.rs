@@ -233,6 +233,17 @@ fn check(spec: &ReachableSpec, episode_steps: usize) -> Result<()> {
     Ok(())
 }
 
+/// Candidate policies of one target: (index, noise-free distance cm).
+type Candidates = Vec<(usize, f64)>;
+
+/// A target's candidates in each class.
+struct Near {
+    /// The nearest constant actions.
+    constant: Candidates,
+    /// Those and the nearest of all policies.
+    all: Candidates,
+}
+
 /// The `m` nearest tips to `goal`: (index, distance cm), nearest first.
 fn nearest(tips: &[[f64; 2]], goal: [f64; 2], m: usize) -> Vec<(usize, f64)> {
     let mut best: Vec<(usize, f64)> = Vec::with_capacity(m + 1);
@@ -317,7 +328,7 @@ pub fn reachable_with(
     let m = if noisy { spec.candidates } else { 1 };
     // Per target: the nearest constant candidates, and those with the
     // nearest of all.
-    let near: Vec<(Vec<(usize, f64)>, Vec<(usize, f64)>)> = goals
+    let near: Vec<Near> = goals
         .par_iter()
         .map(|&g| {
             let c = nearest(&tips[..constants], g, m);
@@ -332,7 +343,7 @@ pub fn reachable_with(
                 }
                 all.sort_by(|a, b| a.1.total_cmp(&b.1));
             }
-            (c, all)
+            Near { constant: c, all }
         })
         .collect();
 
@@ -341,7 +352,7 @@ pub fn reachable_with(
     if noisy {
         let union: BTreeSet<usize> = near
             .iter()
-            .flat_map(|(c, a)| c.iter().chain(a).map(|&(i, _)| i))
+            .flat_map(|n| n.constant.iter().chain(&n.all).map(|&(i, _)| i))
             .collect();
         let chosen: Vec<&OpenLoop> = union.iter().map(|&i| &policies[i]).collect();
         for (s, &i) in union.iter().enumerate() {
@@ -353,7 +364,7 @@ pub fn reachable_with(
         bar.finish_and_clear();
     }
     let tips_of = |i: usize| noisy_tips[slot[i]].clone();
-    let class = |pick: &dyn Fn(&(Vec<(usize, f64)>, Vec<(usize, f64)>)) -> &Vec<(usize, f64)>| {
+    let class = |pick: &dyn Fn(&Near) -> &Candidates| {
         let shares: Vec<f64> = near
             .iter()
             .zip(&goals)
@@ -376,10 +387,10 @@ pub fn reachable_with(
         };
         (report, shares)
     };
-    let (mut constant, constant_shares) = class(&|n| &n.0);
+    let (mut constant, constant_shares) = class(&|n| &n.constant);
     constant.policies = constants;
     let two = spec.two_phase.as_ref().map(|_| {
-        let (mut r, s) = class(&|n| &n.1);
+        let (mut r, s) = class(&|n| &n.all);
         r.policies = policies.len();
         (r, s)
     });
