@@ -100,10 +100,10 @@ train:
 curriculum:
   enabled: true                  # train through the stages when --segments is not given
   # Reaching's old schedule (issue 13: 80 % of the budget at N=2 and N=5). Measured on tuning
-  # seeds 1-3 (EXPERIMENTS.md, issue 35): 44 / 44 / 48 % at N=15, at the task's ceiling (44-45 %
+  # seeds 1-3 (EXPERIMENTS.md, issue 35): 44.5 / 43.5 / 48.0 % at N=15, at the task's ceiling (44-45 %
   # of the targets can be reached at all under SoMoGym's ramp and noise, `reachable --task
-  # planar_reach_obstacle`); 80 / 10 / 10 % with 64 envs and ent_coef 0.005 (38 % on seed 2) and
-  # the same schedule in 1M steps (30 % on seed 1) did worse, so it stays.
+  # planar_reach_obstacle`); 80 / 10 / 10 % with 64 envs and ent_coef 0.005 (37.5 % on seed 2) and
+  # the same schedule in 1M steps (29.5 % on seed 1) did worse, so it stays.
   stages: [2, 5, 15]             # segments per actuator of each stage, rising
   rule: fixed                    # fixed | adaptive | gap (transfer gap, needs eval_every_steps)
   stage_fractions: [4, 4, 2]     # fixed rule: share of the step budget per stage (40/40/20 %)
