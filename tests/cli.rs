@@ -501,6 +501,20 @@ fn diagnose_draws_the_signals_and_the_failure_map_of_runs_side_by_side() {
         let png = std::fs::read(dir.path().join("figs").join(f)).unwrap();
         assert!(png.starts_with(b"\x89PNG"), "{f}");
     }
+    // Every evaluated episode of both runs, one CSV row each.
+    let csv = std::fs::read_to_string(dir.path().join("figs/both-episodes.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().collect();
+    assert!(
+        rows[0].starts_with("run,start_lateral_cm,start_along_cm,success"),
+        "{csv}"
+    );
+    assert_eq!(rows.len(), 1 + 2 * 6, "{csv}");
+    assert!(
+        rows[1..]
+            .iter()
+            .all(|r| r.ends_with(|c: char| c.is_ascii_digit())),
+        "{csv}"
+    );
     // One JSON line per run, with the episodes' success.
     let json: Vec<&str> = stdout.lines().filter(|l| l.starts_with('{')).collect();
     assert_eq!(json.len(), 2);
