@@ -105,6 +105,25 @@ fn bad_arguments_exit_2_naming_the_argument_and_write_nothing() {
 fn reachable_and_plot_refuse_bad_input_with_exit_2() {
     assert_usage_error(&["reachable", "--grid", "1"], &["--grid", "2..=21"]);
     assert_usage_error(&["reachable", "--segments", "0"], &["--segments"]);
+    let obstacle = [
+        "reachable",
+        "--task",
+        "planar_reach_obstacle",
+        "--grid",
+        "2",
+    ];
+    assert_usage_error(
+        &[&obstacle[..], &["--two-phase", "50,100"]].concat(),
+        &["--two-phase", "1..=99", "100"],
+    );
+    assert_usage_error(
+        &[&obstacle[..], &["--candidates", "0"]].concat(),
+        &["--candidates", "1..=64"],
+    );
+    assert_usage_error(
+        &["reachable", "--task", "block_push", "--grid", "2"],
+        &["planar_reach_obstacle", "block_push"],
+    );
     assert_usage_error(
         &["plot", "--run", "/proc/no/such/run"],
         &["/proc/no/such/run"],
@@ -482,6 +501,20 @@ fn diagnose_draws_the_signals_and_the_failure_map_of_runs_side_by_side() {
         let png = std::fs::read(dir.path().join("figs").join(f)).unwrap();
         assert!(png.starts_with(b"\x89PNG"), "{f}");
     }
+    // Every evaluated episode of both runs, one CSV row each.
+    let csv = std::fs::read_to_string(dir.path().join("figs/both-episodes.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().collect();
+    assert!(
+        rows[0].starts_with("run,start_lateral_cm,start_along_cm,success"),
+        "{csv}"
+    );
+    assert_eq!(rows.len(), 1 + 2 * 6, "{csv}");
+    assert!(
+        rows[1..]
+            .iter()
+            .all(|r| r.ends_with(|c: char| c.is_ascii_digit())),
+        "{csv}"
+    );
     // One JSON line per run, with the episodes' success.
     let json: Vec<&str> = stdout.lines().filter(|l| l.starts_with('{')).collect();
     assert_eq!(json.len(), 2);
