@@ -110,8 +110,9 @@ train:
                                  # evaluations scored at least this success fraction, 0 < x <= 1; null = off
   until_evals: 3                 # consecutive evaluations at until_success or above that end the run (--until-evals)
 
-# The fidelity curriculum: first stages, not yet measured (issue 34 chooses them by
-# `fidelity --across-n` and tuning seeds).
+# The fidelity curriculum: N=5 then 10 learns on every tuning and fresh seed (issue 34), but
+# reaches 90 % in 0.74x constant N=10's time only (both learn in the same 50-75k steps; N=5 is
+# 1.3-1.6x cheaper per step); N=2 first is untried (EXPERIMENTS.md).
 curriculum:
   enabled: true                  # train through the stages (`train` without --segments)
   stages: [5, 10]                # segments per finger of each stage, rising
