@@ -8,7 +8,7 @@ use super::render::{
     FILMSTRIP_TITLE_PX,
 };
 use super::view::{fit_window, Plane};
-use super::{EpisodeRecording, Recording};
+use super::{EpisodeRecording, Recording, StateRecord};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -102,7 +102,7 @@ pub(crate) fn draw_panels(
     let panels = grid.split_evenly((rows, columns));
     for (panel, &index) in panels.iter().zip(&indices) {
         let state = &ep.states[index];
-        let caption = format!("step {}  t = {:.2} s", state.step, ep.frames[index].time_s);
+        let caption = panel_caption(state, ep.frames[index].time_s);
         let (panel_w, panel_h) = panel.dim_in_pixel();
         let (panel, strip) = panel.split_horizontally(panel_w.saturating_sub(PANEL_BARS_PX));
         let (left_px, top_px) = strip.get_base_pixel();
@@ -120,6 +120,21 @@ pub(crate) fn draw_panels(
         draw(&area, index)?;
     }
     root.present().map_err(text)
+}
+
+/// A panel's caption: the step and its time, and on the hand the cube's
+/// unwrapped yaw (the quantity its success reads, which a square cube's
+/// picture shows only modulo 90 degrees).
+fn panel_caption(state: &StateRecord, time_s: f64) -> String {
+    match &state.hand {
+        Some(hand) => format!(
+            "step {}  t = {:.2} s  yaw {:+.0} deg",
+            state.step,
+            time_s,
+            hand.cube_yaw_unwrapped_rad.to_degrees()
+        ),
+        None => format!("step {}  t = {:.2} s", state.step, time_s),
+    }
 }
 
 /// `m` indices spread evenly over `0..n`, first and last included.
@@ -140,7 +155,8 @@ pub(crate) fn panel_indices(n: usize, m: usize) -> Vec<usize> {
 
 #[cfg(test)]
 mod tests {
-    use super::panel_indices;
+    use super::{panel_caption, panel_indices};
+    use crate::record::{HandState, StateRecord};
 
     #[test]
     fn evenly_spaced_with_ends() {
@@ -148,5 +164,33 @@ mod tests {
         let v = panel_indices(100, 12);
         assert_eq!((v.len(), v[0], v[11]), (12, 0, 99));
         assert_eq!(panel_indices(1, 12), vec![0]);
+    }
+
+    #[test]
+    fn a_hand_panel_names_the_unwrapped_yaw_a_picture_shows_modulo_90_degrees() {
+        let mut state = StateRecord {
+            task: "in_hand_manipulation".into(),
+            segments: 10,
+            episode: 0,
+            step: 59,
+            observation: Vec::new(),
+            action: Vec::new(),
+            applied_action: Vec::new(),
+            applied_torque_n_m: Vec::new(),
+            reward: 0.0,
+            success: true,
+            hand: Some(HandState {
+                cube_pos_m: [0.0; 3],
+                cube_quat_wxyz: [1.0, 0.0, 0.0, 0.0],
+                cube_yaw_unwrapped_rad: 100f64.to_radians(),
+                finger_points_m: Vec::new(),
+            }),
+        };
+        assert_eq!(
+            panel_caption(&state, 0.6),
+            "step 59  t = 0.60 s  yaw +100 deg"
+        );
+        state.hand = None;
+        assert_eq!(panel_caption(&state, 0.6), "step 59  t = 0.60 s");
     }
 }
