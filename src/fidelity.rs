@@ -462,9 +462,7 @@ impl Reference {
         let arm_ok = rms <= MAX_RMS_MM && max <= MAX_ERROR_MM;
         let block_ok = block_rms.is_none_or(|r| r <= BLOCK_MAX_RMS_MM)
             && block_max.is_none_or(|m| m <= BLOCK_MAX_ERROR_MM);
-        // The cube's fate is reported, not held to the floor: see
-        // `cube_fate`'s docs for the measurement that says why.
-        let outcome_gates = self.config.task != TaskKind::InHandManipulation;
+        let outcome_gates = outcome_gates(self.config.task);
         let outcome_ok = !outcome_gates || outcome.as_ref().is_none_or(OutcomeReport::within_floor);
         let yaw_ok = yaw_rms.is_none_or(|r| r <= YAW_MAX_RMS_DEG)
             && yaw_max.is_none_or(|m| m <= YAW_MAX_ERROR_DEG);
@@ -512,6 +510,13 @@ pub fn measure_default(config: &Config, segments: usize, seeds: usize) -> Result
 }
 
 mod across_n;
+/// Whether the verdict holds a task's discrete outcomes to the floor:
+/// around the obstacle it does; the hand's cube fate is reported, not
+/// judged (see `cube_fate`'s docs for the measurement that says why).
+fn outcome_gates(task: TaskKind) -> bool {
+    task != TaskKind::InHandManipulation
+}
+
 pub mod arc;
 pub mod contact;
 mod contact_plot;

@@ -48,7 +48,7 @@ fn diverged_report(reference: &Reference, dt_s: f64, integrator: Integrator) -> 
         yaw_travel_deg: None,
         free_steps: Vec::new(),
         outcome: None,
-        outcome_gates: false,
+        outcome_gates: super::outcome_gates(reference.config.task),
         diverged: true,
         faithful: false,
     }
