@@ -1,50 +1,76 @@
 //! The folded Euler step (one mass-matrix factorization per step on scenes
-//! without constraints) follows exactly the trajectory of MuJoCo's mj_step.
+//! without constraints) follows exactly the trajectory of MuJoCo's mj_step;
+//! the articulated-body solve (no mass matrix at all) follows it to rounding.
 
 use complexity_curriculum::config::Config;
 use complexity_curriculum::env::EnvModel;
-use complexity_curriculum::mujoco::Data;
+use complexity_curriculum::mujoco::{Data, Model, StepOptions};
+use complexity_curriculum::scene::scene_xml;
 use complexity_curriculum::task::TaskKind;
 use rand::{Rng, SeedableRng};
+use std::sync::Arc;
 
 #[test]
 fn the_folded_step_is_mj_step_on_reaching() {
+    let config = Config::default_for(TaskKind::PlanarReach);
     for n in [2usize, 5, 20] {
-        let model = EnvModel::build(&Config::default_for(TaskKind::PlanarReach), n).unwrap();
+        let model = EnvModel::build(&config, n).unwrap();
         assert!(
-            model.model.folded_euler(),
-            "reaching N={n} has no constraints"
+            model.model.folded_euler() && !model.model.steps_exactly(),
+            "reaching N={n} has no constraints: folded, solved without M"
         );
-        let mut folded = Data::new(model.model.clone()).unwrap();
+        let mut factorized = Model::from_xml(&scene_xml(&config, n).unwrap()).unwrap();
+        factorized
+            .set_step_options(StepOptions {
+                factorized_mass: true,
+                ..StepOptions::default()
+            })
+            .unwrap();
+        assert!(factorized.folded_euler() && factorized.steps_exactly());
+        let mut articulated = Data::new(model.model.clone()).unwrap();
+        let mut factorized = Data::new(Arc::new(factorized)).unwrap();
         let mut reference = Data::new(model.model.clone()).unwrap();
-        model.settled.restore(&mut folded);
-        model.settled.restore(&mut reference);
+        for d in [&mut articulated, &mut factorized, &mut reference] {
+            model.settled.restore(d);
+        }
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(n as u64);
         let max = model.max_torque_n_m[0];
+        let mut exact_err = 0.0f64;
         let (mut qpos_err, mut qvel_err, mut qvel_scale) = (0.0f64, 0.0f64, 0.0f64);
         for _ in 0..100 {
             for &c in &model.ctrl_index {
                 let u = rng.gen_range(-max..=max);
-                folded.ctrl_mut()[c] = u;
-                reference.ctrl_mut()[c] = u;
+                for d in [&mut articulated, &mut factorized, &mut reference] {
+                    d.ctrl_mut()[c] = u;
+                }
             }
-            folded.step_n(model.substeps).unwrap();
+            articulated.step_n(model.substeps).unwrap();
+            factorized.step_n(model.substeps).unwrap();
             reference.mj_step_n(model.substeps).unwrap();
-            for (a, b) in folded.qpos().iter().zip(reference.qpos()) {
+            let state = |d: &Data| [d.qpos().to_vec(), d.qvel().to_vec()].concat();
+            for (a, b) in state(&factorized).iter().zip(state(&reference)) {
+                exact_err = exact_err.max((a - b).abs());
+            }
+            for (a, b) in articulated.qpos().iter().zip(reference.qpos()) {
                 qpos_err = qpos_err.max((a - b).abs());
             }
-            for (a, b) in folded.qvel().iter().zip(reference.qvel()) {
+            for (a, b) in articulated.qvel().iter().zip(reference.qvel()) {
                 qvel_err = qvel_err.max((a - b).abs());
                 qvel_scale = qvel_scale.max(b.abs());
             }
         }
-        // One second of full-range random torques: the arm swings at rad/s,
-        // and the two paths are bit for bit the same (the same floating-point
-        // operations in the same order, one factorization fewer).
+        // One second of full-range random torques: the arm swings at rad/s.
+        // Folded with M factorized, the paths are bit for bit the same (the
+        // same floating-point operations in the same order, one
+        // factorization fewer); solved without M, they agree to rounding.
         assert!(qvel_scale > 0.1, "N={n}: the arm moved ({qvel_scale})");
-        assert_eq!(qpos_err, 0.0, "N={n}: qpos differs");
-        assert_eq!(qvel_err, 0.0, "N={n}: qvel differs");
-        assert_eq!(folded.time_s(), reference.time_s());
+        assert_eq!(exact_err, 0.0, "N={n}: the factorized fold differs");
+        assert!(qpos_err < 1e-12, "N={n}: qpos differs by {qpos_err} rad");
+        assert!(
+            qvel_err < 1e-11 * qvel_scale,
+            "N={n}: qvel differs by {qvel_err} rad/s of {qvel_scale}"
+        );
+        assert_eq!(articulated.time_s(), reference.time_s());
     }
     let mut push = Config::default_for(TaskKind::BlockPush);
     push.physics.fold_damping = false;

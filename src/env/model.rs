@@ -150,6 +150,7 @@ impl EnvModel {
             model.set_step_options(StepOptions {
                 resting,
                 fold_contacts: p.fold_damping,
+                factorized_mass: false,
             })?;
             if p.resting_island {
                 let islands = island_xmls(config, segments)?.ok_or_else(|| {

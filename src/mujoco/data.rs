@@ -202,6 +202,7 @@ impl Data {
                 fold,
                 free,
                 islands,
+                articulated,
                 ..
             } => {
                 let (twin, resting, count) = match free {
@@ -219,6 +220,7 @@ impl Data {
                     _ => (std::ptr::null(), std::ptr::null_mut()),
                 };
                 let fold = i32::from(*fold);
+                let articulated = i32::from(*articulated);
                 // SAFETY: valid model, twin (same sizes: a copy), island set
                 // (its models checked against this one; one scratch slot
                 // per island, ours alone) and data pointers, exclusive
@@ -226,7 +228,18 @@ impl Data {
                 // the shim checked the model is eligible when the plan was
                 // set.
                 self.guarded("mj_step", |m, d| unsafe {
-                    ffi::ccmj_euler_step_n(m, twin, resting, count, set, scratch, fold, d, n)
+                    ffi::ccmj_euler_step_n(
+                        m,
+                        twin,
+                        resting,
+                        count,
+                        set,
+                        scratch,
+                        fold,
+                        articulated,
+                        d,
+                        n,
+                    )
                 })
             }
         }

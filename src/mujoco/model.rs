@@ -72,6 +72,10 @@ pub(super) enum StepPlan {
         free: Option<(NonNull<ffi::mjModel>, GeomId, usize)>,
         /// Contact islands solved alone, when set.
         islands: Option<Islands>,
+        /// Steps whose rows need no whole-scene mass matrix solve by the
+        /// articulated-body recursion instead of building and factorizing
+        /// it ([`StepOptions::factorized_mass`]).
+        articulated: bool,
         /// Whether this is `mj_step` exactly (bit for bit).
         exact: bool,
     },
@@ -119,6 +123,15 @@ pub struct StepOptions {
     /// not (`fidelity --contact`, EXPERIMENTS.md). The same physics as
     /// h -> 0, but not mj_step bit for bit; one factorization fewer.
     pub fold_contacts: bool,
+    /// Build and factorize the mass matrix on every step, as mj_step does,
+    /// instead of solving steps whose constraint rows need no whole-scene M
+    /// (no contact; or only an island's) by the articulated-body recursion
+    /// (`shim.c`, `ccmj_articulated_solve`). The recursion is the same
+    /// solve to rounding in O(nv) where a serial chain's dense M costs
+    /// O(nv^2) to build and O(nv^3) to factorize (at reaching N=20, 80
+    /// hinges: two thirds of a step). Set, a folded step on a scene without
+    /// contacts is mj_step bit for bit.
+    pub factorized_mass: bool,
 }
 
 // SAFETY: see the type's documentation: the model (and its solver twin) is
@@ -220,7 +233,8 @@ impl Model {
                         fold: true,
                         free: None,
                         islands: None,
-                        exact: true,
+                        articulated: true,
+                        exact: false,
                     }
                 } else {
                     StepPlan::MjStep
@@ -248,7 +262,8 @@ impl Model {
         matches!(self.step, StepPlan::Written { fold: true, .. })
     }
 
-    /// Whether [`super::Data::step`] is `mj_step` bit for bit.
+    /// Whether [`super::Data::step`] is `mj_step` bit for bit (otherwise
+    /// the same physics to rounding, or, folded under contact, as h -> 0).
     pub fn steps_exactly(&self) -> bool {
         match self.step {
             StepPlan::MjStep => true,
@@ -267,10 +282,11 @@ impl Model {
     pub fn set_step_options(&mut self, opts: StepOptions) -> Result<(), MjError> {
         let m = self.as_ptr();
         // SAFETY: a valid model, only read.
-        let (eligible, folded) = unsafe {
+        let (eligible, folded, rows_from_contacts) = unsafe {
             (
                 ffi::ccmj_euler_step_eligible(m) == 1,
                 ffi::ccmj_folded_euler_eligible(m) == 1,
+                ffi::ccmj_island_eligible(m) == 1,
             )
         };
         if !eligible && (opts.resting.is_some() || opts.fold_contacts) {
@@ -308,7 +324,10 @@ impl Model {
         // Folding where nothing can touch is mj_step exactly; under contact
         // it is not.
         let fold = folded || opts.fold_contacts;
-        let exact = free.is_none() && fold == folded;
+        // The recursion replaces the folded M's solve, and only where no
+        // contact means no row.
+        let articulated = fold && rows_from_contacts && !opts.factorized_mass;
+        let exact = free.is_none() && fold == folded && !articulated;
         let new = if !fold && free.is_none() {
             StepPlan::MjStep
         } else {
@@ -316,6 +335,7 @@ impl Model {
                 fold,
                 free,
                 islands: None,
+                articulated,
                 exact,
             }
         };
@@ -386,6 +406,7 @@ impl Model {
                     fold: false,
                     free: None,
                     islands: Some(entry),
+                    articulated: false,
                     exact: false,
                 }
             }

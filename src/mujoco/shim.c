@@ -175,30 +175,134 @@ static int ccmj_only_resting_contacts(const mjData* d, int resting, int count) {
 
 // mj_fwdPosition's stages up to collision: kinematics, the mass matrix
 // (the damping folded in when asked) and its factorization, collision.
-static void ccmj_position_front(const mjModel* m, mjData* d, int fold) {
-  const mjtNum h = m->opt.timestep;
+static void ccmj_kinematics(const mjModel* m, mjData* d) {
   CCMJ_TM_START(t);
   mj_kinematics(m, d);
   mj_comPos(m, d);
   mj_camlight(m, d);
   mj_tendon(m, d);
   CCMJ_TM_END(t, mjTIMER_POS_KINEMATICS);
-  t = mjcb_time ? mjcb_time() : 0;
+}
+static void ccmj_inertia(const mjModel* m, mjData* d, int fold) {
+  const mjtNum h = m->opt.timestep;
+  CCMJ_TM_START(t);
   mj_crb(m, d);
   if (fold)
     for (int i = 0; i < m->nv; i++) d->qM[m->dof_Madr[i]] += h * m->dof_damping[i];
   mj_factorM(m, d);
   CCMJ_TM_END(t, mjTIMER_POS_INERTIA);
-  t = mjcb_time ? mjcb_time() : 0;
+}
+static void ccmj_collision(const mjModel* m, mjData* d) {
+  CCMJ_TM_START(t);
   mj_collision(m, d);
   CCMJ_TM_END(t, mjTIMER_POS_COLLISION);
+}
+static void ccmj_position_front(const mjModel* m, mjData* d, int fold) {
+  ccmj_kinematics(m, d);
+  ccmj_inertia(m, d, fold);
+  ccmj_collision(m, d);
+}
+
+// Adds cinert (mju_mulInertVec's 10 numbers) to a 6x6 spatial inertia.
+static void ccmj_add_inertia(mjtNum* A, const mjtNum* i) {
+  const mjtNum I[36] = {i[0],  i[3],  i[4],  0,    -i[8], i[7],  //
+                        i[3],  i[1],  i[5],  i[8], 0,     -i[6], //
+                        i[4],  i[5],  i[2],  -i[7], i[6], 0,     //
+                        0,     i[8],  -i[7], i[9], 0,     0,     //
+                        -i[8], 0,     i[6],  0,    i[9],  0,     //
+                        i[7],  -i[6], 0,     0,    0,     i[9]};
+  for (int k = 0; k < 36; k++) A[k] += I[k];
+}
+
+// x = (M + h_damp diag(damping)) \ f in O(nv), without M: Featherstone's
+// articulated-body recursion at zero velocity (the bias forces are in f
+// already), in MuJoCo's com-based frame, where every body's inertia
+// (cinert) and every dof's motion axis (cdof) are expressed at one point
+// with world axes, so nothing is transformed between bodies. Each dof is a
+// link of its own, a body's inertia hangs on its last dof (a body welded to
+// its parent on its nearest moving ancestor's), the armature is on the
+// diagonal as mj_crb puts it there. The same as mj_solveM after mj_crb and
+// mj_factorM (with the fold's diagonal) to rounding; those two are O(n^2)
+// and O(n^3) on a serial chain of n dofs (its M is dense), this is O(n).
+static void ccmj_articulated_solve(const mjModel* m, mjData* d, mjtNum h_damp, mjtNum* x,
+                                   const mjtNum* f) {
+  const int nv = m->nv;
+  const int pstack = d->pstack;
+  mjtNum* A = mj_stackAlloc(d, 36 * nv);  // articulated inertia per dof
+  mjtNum* p = mj_stackAlloc(d, 6 * nv);   // articulated bias force per dof
+  mjtNum* U = mj_stackAlloc(d, 6 * nv);   // A cdof
+  mjtNum* a = mj_stackAlloc(d, 6 * nv);   // spatial acceleration after the dof
+  mjtNum* Dinv = mj_stackAlloc(d, nv);
+  mjtNum* u = mj_stackAlloc(d, nv);
+  mju_zero(A, 36 * nv);
+  mju_zero(p, 6 * nv);
+  for (int b = 1; b < m->nbody; b++) {
+    int q = b;
+    while (q > 0 && m->body_dofnum[q] == 0) q = m->body_parentid[q];
+    if (q > 0) ccmj_add_inertia(A + 36 * (m->body_dofadr[q] + m->body_dofnum[q] - 1), d->cinert + 10 * b);
+  }
+  // Leaves to roots (a dof's parent has a lower index).
+  for (int j = nv - 1; j >= 0; j--) {
+    const mjtNum* S = d->cdof + 6 * j;
+    const mjtNum* Aj = A + 36 * j;
+    mjtNum* Uj = U + 6 * j;
+    mju_mulMatVec(Uj, Aj, S, 6, 6);
+    Dinv[j] = 1 / (mju_dot(S, Uj, 6) + m->dof_armature[j] + h_damp * m->dof_damping[j]);
+    u[j] = f[j] - mju_dot(S, p + 6 * j, 6);
+    const int parent = m->dof_parentid[j];
+    if (parent < 0) continue;
+    mjtNum* Ap = A + 36 * parent;
+    mjtNum* pp = p + 6 * parent;
+    const mjtNum c = u[j] * Dinv[j];
+    for (int r = 0; r < 6; r++) {
+      const mjtNum ur = Uj[r] * Dinv[j];
+      for (int s = 0; s < 6; s++) Ap[6 * r + s] += Aj[6 * r + s] - ur * Uj[s];
+      pp[r] += p[6 * j + r] + Uj[r] * c;
+    }
+  }
+  // Roots to leaves.
+  for (int j = 0; j < nv; j++) {
+    const int parent = m->dof_parentid[j];
+    const mjtNum* S = d->cdof + 6 * j;
+    mjtNum* aj = a + 6 * j;
+    if (parent < 0) {
+      x[j] = u[j] * Dinv[j];
+      for (int r = 0; r < 6; r++) aj[r] = S[r] * x[j];
+    } else {
+      const mjtNum* ap = a + 6 * parent;
+      x[j] = (u[j] - mju_dot(U + 6 * j, ap, 6)) * Dinv[j];
+      for (int r = 0; r < 6; r++) aj[r] = ap[r] + S[r] * x[j];
+    }
+  }
+  d->pstack = pstack;
+}
+
+// mj_fwdAcceleration; with `articulated`, its solve by the recursion above
+// (the fold's damping on the diagonal), for a step that factorized no M.
+static void ccmj_fwd_acceleration(const mjModel* m, mjData* d, int articulated) {
+  if (!articulated) {
+    mj_fwdAcceleration(m, d);
+    return;
+  }
+  CCMJ_TM_START(t);
+  const int nv = m->nv;
+  mju_sub(d->qfrc_smooth, d->qfrc_passive, d->qfrc_bias, nv);
+  mju_addTo(d->qfrc_smooth, d->qfrc_applied, nv);
+  mju_addTo(d->qfrc_smooth, d->qfrc_actuator, nv);
+  // mj_xfrcAccumulate (2.2.2 does not export it).
+  for (int i = 1; i < m->nbody; i++)
+    if (!mju_isZero(d->xfrc_applied + 6 * i, 6))
+      mj_applyFT(m, d, d->xfrc_applied + 6 * i, d->xfrc_applied + 6 * i + 3, d->xipos + 3 * i, i,
+                 d->qfrc_smooth);
+  ccmj_articulated_solve(m, d, m->opt.timestep, d->qacc_smooth, d->qfrc_smooth);
+  CCMJ_TM_END(t, mjTIMER_ACCELERATION);
 }
 
 // mj_forward's stages after collision, with `solver_m` (m or its solver
 // twin) for the constraint projection and solve; the position stage's
 // timer, started at t_position, ends after the projection.
 static void ccmj_forward_back(const mjModel* m, const mjModel* solver_m, mjData* d,
-                              mjtNum t_position) {
+                              mjtNum t_position, int articulated) {
   CCMJ_TM_START(t);
   mj_makeConstraint(m, d);
   mj_transmission(m, d);
@@ -209,7 +313,7 @@ static void ccmj_forward_back(const mjModel* m, const mjModel* solver_m, mjData*
   CCMJ_TM_END(t_position, mjTIMER_POSITION);
   mj_fwdVelocity(m, d);
   mj_fwdActuation(m, d);
-  mj_fwdAcceleration(m, d);
+  ccmj_fwd_acceleration(m, d, articulated);
   mj_fwdConstraint(solver_m, d);
 }
 
@@ -460,7 +564,7 @@ static int ccmj_island_for(const ccmj_island_set* set, const mjData* d) {
 // separates: the other trees' qacc is their smooth one, the island's the
 // small problem's, both to the tolerance.
 static void ccmj_forward_island(const mjModel* m, const ccmj_island* is, mjData** scratch,
-                                int fold, mjData* d) {
+                                int fold, int articulated, mjData* d) {
   const mjModel* im = is->m;
   if (!*scratch) {
     *scratch = mj_makeData(im);
@@ -477,7 +581,7 @@ static void ccmj_forward_island(const mjModel* m, const ccmj_island* is, mjData*
   CCMJ_TM_END(t, mjTIMER_POS_MAKE);
   mj_fwdVelocity(m, d);
   mj_fwdActuation(m, d);
-  mj_fwdAcceleration(m, d);
+  ccmj_fwd_acceleration(m, d, articulated);
   // The island's warm start is what the last step left for its dofs.
   for (int i = 0; i < im->nv; i++) id->qacc_warmstart[i] = d->qacc_warmstart[is->dof_map[i]];
   // mj_fwdConstraint without rows: qacc = qacc_smooth everywhere.
@@ -526,25 +630,38 @@ static void ccmj_forward_island(const mjModel* m, const ccmj_island* is, mjData*
 //   contacts are all between the trees of one island (the cube resting on
 //   the palm; the cube and the fingers touching it) is solved over that
 //   island's dofs alone (ccmj_forward_island).
-// qM and qacc afterwards hold what this step used.
+// - articulated (with fold): a step whose constraint rows need no M of the
+//   whole scene (no contact at all; or an island's, which factorizes its
+//   own) neither builds nor factorizes M: its smooth acceleration comes
+//   from the articulated-body recursion (ccmj_articulated_solve), the same
+//   to rounding in O(nv) where a serial chain's M costs O(nv^2) to build
+//   and O(nv^3) to factorize. Only on a model whose rows all come from
+//   contacts (ccmj_island_eligible), so no contact means no row.
+// qacc afterwards holds what this step used; qM too unless the step was
+// articulated (then it is stale: mj_forward rebuilds it).
 static void ccmj_euler_step(const mjModel* m, const mjModel* free_m, int resting,
                             int resting_count, const ccmj_island_set* islands,
-                            mjData** scratch, int fold, mjData* d) {
+                            mjData** scratch, int fold, int articulated, mjData* d) {
   const mjtNum h = m->opt.timestep;
   CCMJ_TM_START(t_step);
   mj_checkPos(m, d);
   mj_checkVel(m, d);
   CCMJ_TM_START(t_forward);
   CCMJ_TM_START(t_position);
-  ccmj_position_front(m, d, fold);
-  const int island = islands ? ccmj_island_for(islands, d) : -1;
+  ccmj_kinematics(m, d);
+  ccmj_collision(m, d);
+  articulated = articulated && fold;
+  int island = islands ? ccmj_island_for(islands, d) : -1;
+  if (articulated && d->ncon == 0) island = -1;
+  articulated = articulated && (island >= 0 || d->ncon == 0);
+  if (!articulated) ccmj_inertia(m, d, fold);
   if (island >= 0) {
     CCMJ_TM_END(t_position, mjTIMER_POSITION);
-    ccmj_forward_island(m, &islands->islands[island], &scratch[island], fold, d);
+    ccmj_forward_island(m, &islands->islands[island], &scratch[island], fold, articulated, d);
   } else {
     const int only_resting =
         resting >= 0 && ccmj_only_resting_contacts(d, resting, resting_count);
-    ccmj_forward_back(m, (free_m && only_resting) ? free_m : m, d, t_position);
+    ccmj_forward_back(m, (free_m && only_resting) ? free_m : m, d, t_position, articulated);
   }
   CCMJ_TM_END(t_forward, mjTIMER_FORWARD);
   mj_checkAcc(m, d);
@@ -559,10 +676,11 @@ static void ccmj_euler_step(const mjModel* m, const mjModel* free_m, int resting
 }
 
 int ccmj_euler_step_n(const mjModel* m, const mjModel* free_m, int resting, int resting_count,
-                      const ccmj_island_set* islands, mjData** scratch, int fold, mjData* d,
-                      int n) {
+                      const ccmj_island_set* islands, mjData** scratch, int fold,
+                      int articulated, mjData* d, int n) {
   CCMJ_GUARDED(for (int i = 0; i < n; i++) ccmj_euler_step(m, free_m, resting, resting_count,
-                                                           islands, scratch, fold, d));
+                                                           islands, scratch, fold, articulated,
+                                                           d));
 }
 
 int ccmj_copy_model_with_solver(const mjModel* m, int solver, mjModel** out) {

@@ -67,9 +67,12 @@ void ccmj_island_set_free(ccmj_island_set* set);
 // With islands (may be NULL), a step whose contacts are all within one
 // island's trees solves that island alone; scratch holds a state per island
 // (NULL until first needed, then made here; the caller frees them).
+// With articulated (and fold; m must be ccmj_island_eligible), a step whose
+// rows need no whole-scene M solves for its smooth acceleration in O(nv)
+// without building M (the same to rounding).
 int ccmj_euler_step_n(const mjModel* m, const mjModel* free_m, int resting, int resting_count,
-                      const ccmj_island_set* islands, mjData** scratch, int fold, mjData* d,
-                      int n);
+                      const ccmj_island_set* islands, mjData** scratch, int fold,
+                      int articulated, mjData* d, int n);
 // A copy of m with opt.solver set to `solver` (mjtSolver).
 int ccmj_copy_model_with_solver(const mjModel* m, int solver, mjModel** out);
 int ccmj_reset_data(const mjModel* m, mjData* d);
