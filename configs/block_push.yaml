@@ -22,9 +22,11 @@ physics:
   jacobian: auto                 # dense | sparse | auto (MuJoCo: dense below 60 dofs)
   spring_midpoint: 0.3           # c: Euler's spring acts at (1-c) q_k + c q_k+1 (hinge damping
                                  # + c dt stiffness; vanishes as dt -> 0); the auto table assumes 0.3
-  resting_solver: pgs            # solver while the arm touches nothing (the block resting alone: PGS
-                                 # in a few sweeps, not Newton's nv x nv factorization); null = solver
-  resting_island: false          # in_hand_manipulation only (contacts solved over the cube and the fingers touching it)
+  resting_solver: null           # the solver of resting-only steps when resting_island is false (pgs:
+                                 # the block alone in a few sweeps, not Newton's nv x nv factorization)
+  resting_island: true           # while the arm touches nothing, the block's resting contacts solved over
+                                 # its own 6 dofs and the arm's acceleration without its mass matrix
+                                 # (the same problem to solver_tolerance: experiments/speed/planar_env.sh)
   fold_damping: true             # fold the hinge damping into the mass matrix the contacts are solved
                                  # with (Euler's implicit damping in the contact law too): the push then
                                  # converges in N (false: mj_step's order, which does not; EXPERIMENTS.md)

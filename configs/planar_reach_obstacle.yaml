@@ -27,7 +27,7 @@ physics:
                                  # + c dt stiffness; vanishes as dt -> 0); the auto table assumes 0.3
   resting_solver: null           # solver while the arm touches nothing (the block resting alone: PGS
                                  # in a few sweeps, not Newton's nv x nv factorization); null = solver
-  resting_island: false          # in_hand_manipulation only (contacts solved over the cube and the fingers touching it)
+  resting_island: false          # in_hand_manipulation and block_push only (contacts solved over the bodies they touch)
   fold_damping: true             # fold the hinge damping into the mass matrix the contacts are solved
                                  # with (Euler's implicit damping in the contact law too; mj_step's
                                  # order, false, makes the contacts chatter: 6 mm off at 10/3 ms)

@@ -547,7 +547,9 @@ fn bench_env_profiles_the_physics_and_replays_a_policy() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(stdout.contains("recorded actions"), "{stdout}");
-    for section in ["collision", "constraint solve", "inertia", "integrate"] {
+    // (No "inertia": while the arm touches nothing the step builds no mass
+    // matrix of the scene, its island solves the block.)
+    for section in ["kinematics", "collision", "constraint solve", "integrate"] {
         assert!(stdout.contains(section), "{section}: {stdout}");
     }
     // The block rests on the floor: at least its four corner contacts.

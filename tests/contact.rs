@@ -20,6 +20,8 @@ fn pushing(skin_spheres: usize) -> Config {
     let mut c = Config::default_for(TaskKind::BlockPush);
     c.env.block_start_noise_m = 0.0;
     c.contact.skin_spheres = skin_spheres;
+    // The block's contact island is written from the skin's explicit pairs.
+    c.physics.resting_island = skin_spheres > 0;
     c
 }
 
@@ -153,6 +155,8 @@ fn the_explicit_pairs_collide_as_the_dynamic_collision_did() {
     // a step); they must find the same contacts with the same parameters.
     let mut config = pushing(80);
     config.physics.resting_solver = None;
+    // The edited scene's geoms collide otherwise than the island's.
+    config.physics.resting_island = false;
     let pairs = EnvModel::build(&config, 10).unwrap();
     let dynamic = EnvModel::from_xml(&config, 10, dynamic_collision_xml(&config, 10)).unwrap();
     let (a, b) = (
@@ -174,13 +178,46 @@ fn the_explicit_pairs_collide_as_the_dynamic_collision_did() {
 }
 
 #[test]
+fn the_blocks_island_moves_the_push_as_the_whole_scenes_solve_does() {
+    // While the arm touches nothing the block's resting contacts are solved
+    // over its 6 dofs alone and the arm's acceleration comes without its
+    // mass matrix (the default); the whole scene's Newton solve is the
+    // same problem. A straight push: resting, touching, resting again.
+    let mut whole = pushing(80);
+    whole.physics.resting_solver = None;
+    whole.physics.resting_island = false;
+    let island = pushing(80);
+    assert!(island.physics.resting_island, "the default");
+    for n in [2, 10] {
+        let (a, b) = (trace(&whole, n), trace(&island, n));
+        let onset = a.onset_step().expect("the push touches the block");
+        assert_eq!(Some(onset), b.onset_step());
+        assert!(onset > 1, "N={n}: resting steps before the touch");
+        let (mut block_err, mut travel) = (0.0f64, 0.0f64);
+        for (p, q) in a.steps.iter().zip(&b.steps) {
+            block_err =
+                block_err.max((p.block_m[0] - q.block_m[0]).hypot(p.block_m[1] - q.block_m[1]));
+            travel = travel.max(
+                (p.block_m[0] - a.steps[0].block_m[0]).hypot(p.block_m[1] - a.steps[0].block_m[1]),
+            );
+        }
+        assert!(travel > 1e-3, "N={n}: the block moved ({travel} m)");
+        assert!(
+            block_err < 1e-9,
+            "N={n}: the block differs by {block_err} m"
+        );
+    }
+}
+
+#[test]
 fn the_resting_solver_leaves_the_push_where_newton_puts_it() {
     // PGS solves the steps where only the block rests on the floor; Newton
     // the rest. Both converge, so the push is the same to well below the
     // step judge's 1 mm.
     let mut newton = pushing(80);
     newton.physics.resting_solver = None;
-    let mut mixed = pushing(80);
+    newton.physics.resting_island = false;
+    let mut mixed = newton.clone();
     mixed.physics.resting_solver = Some(complexity_curriculum::mujoco::Solver::Pgs);
     let (a, b) = (trace(&newton, 10), trace(&mixed, 10));
     assert_eq!(a.onset_step(), b.onset_step());

@@ -72,9 +72,12 @@ pub struct PhysicsConfig {
     /// finger), the other fingers' acceleration unconstrained; the same
     /// problem to `solver_tolerance` as the whole scene's solve, without
     /// its nv x nv Hessian (`mujoco::Model::set_contact_islands`; the field
-    /// keeps its first name). in_hand_manipulation only; over
-    /// `resting_solver` where both are set. A run folder from before this
-    /// field trained with false.
+    /// keeps its first name). On block_push, the block while the arm
+    /// touches nothing (its resting contacts on the floor over its 6 dofs,
+    /// the arm's acceleration from the articulated-body solve, without its
+    /// mass matrix). in_hand_manipulation and block_push (with a skin) only;
+    /// over `resting_solver` where both are set. A run folder from before
+    /// this field trained with false.
     pub resting_island: bool,
     /// Fold the hinge damping into the mass matrix the constraint solver
     /// works with, also under contact (`mujoco::StepOptions::fold_contacts`):

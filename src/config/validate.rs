@@ -1,6 +1,7 @@
 //! The allowed range of every field, checked with messages that name it.
 
 use super::{embedded_unvalidated, Auto, Config, ConfigError};
+use crate::task::TaskKind;
 use crate::value_error::OutOfRange;
 
 fn check_dt(dt: f64, action_time_s: f64) -> Result<(), ConfigError> {
@@ -118,14 +119,23 @@ impl Config {
                 ));
             }
         } else {
-            if self.physics.resting_island {
+            if self.physics.resting_island && self.task != TaskKind::BlockPush {
                 return Err(out_of_range(
                     "physics.resting_island",
                     "true",
                     format!(
-                        "false on {} (only in_hand_manipulation's cube has a resting island)",
+                        "false on {} (only in_hand_manipulation's cube and block_push's block \
+                         have resting islands)",
                         self.task
                     ),
+                ));
+            }
+            if self.physics.resting_island && self.contact.skin_spheres == 0 {
+                return Err(out_of_range(
+                    "physics.resting_island",
+                    "true",
+                    "false without a skin (contact.skin_spheres 0: the block's island needs \
+                     the scene's explicit contact pairs)",
                 ));
             }
             if self.arm.side_axis.is_some() {

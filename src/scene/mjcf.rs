@@ -49,10 +49,50 @@ impl CollisionMasks {
 
 /// Writes the scene as MJCF text.
 pub fn write_scene(scene: &SceneSpec) -> Result<String, ArmError> {
+    write_scene_part(scene, true)
+}
+
+/// The block's contact island (`mujoco::Model::set_contact_islands`): the
+/// scene without the arm, the target and the actuators (the floor, the
+/// block, their pair, the same options and defaults), solved alone while
+/// the arm touches nothing: the block's resting contacts then need no
+/// mass matrix of the arm. None for a scene without a block on a floor
+/// or without explicit pairs.
+pub fn write_block_island(scene: &SceneSpec) -> Result<Option<String>, ArmError> {
+    let has = |f: fn(&SceneObject) -> bool| scene.objects.iter().any(f);
+    let pairs = scene.skin.is_some() && !scene.physics.disable_contacts;
+    if !pairs
+        || !has(|o| matches!(o, SceneObject::Block(_)))
+        || !has(|o| matches!(o, SceneObject::Floor { .. }))
+    {
+        return Ok(None);
+    }
+    write_scene_part(scene, false).map(Some)
+}
+
+/// Contacts a box on a plane makes at most (MuJoCo's box-plane collider).
+const BOX_PLANE_CONTACTS: usize = 4;
+
+/// The scene (`whole`), or its block island (see [`write_block_island`]).
+fn write_scene_part(scene: &SceneSpec, whole: bool) -> Result<String, ArmError> {
     let disc = scene.arm.discretize(scene.segments)?;
     let mut w = XmlWriter::default();
-    w.comment(&header_lines(scene, &disc));
-    w.open("mujoco", &[("model", scene.name.clone())]);
+    if whole {
+        w.comment(&header_lines(scene, &disc));
+        w.open("mujoco", &[("model", scene.name.clone())]);
+    } else {
+        w.comment(&[
+            format!(
+                "The contact island of {}: the floor and the block, solved alone while",
+                scene.name
+            ),
+            "the arm touches nothing (generated, not a scene to edit).".into(),
+        ]);
+        w.open(
+            "mujoco",
+            &[("model", format!("{}_island_block", scene.name))],
+        );
+    }
     w.leaf(
         "compiler",
         &[
@@ -76,6 +116,19 @@ pub fn write_scene(scene: &SceneSpec) -> Result<String, ArmError> {
     // 2.2's broadphase itself when no geom can collide dynamically.
     let pairs = scene.skin.is_some() && !scene.physics.disable_contacts;
     let masks = CollisionMasks::of(pairs);
+    if !whole {
+        // Its contacts and their rows (pyramidal cones: 2 (condim - 1) per
+        // contact; elliptic: condim): a small state, where MuJoCo's default
+        // sizes one for any scene.
+        let rows = BOX_PLANE_CONTACTS * 4;
+        w.leaf(
+            "size",
+            &[
+                ("njmax", rows.to_string()),
+                ("nconmax", BOX_PLANE_CONTACTS.to_string()),
+            ],
+        );
+    }
     w.open("option", &option);
     if scene.physics.disable_contacts {
         w.leaf("flag", &[("contact", "disable".into())]);
@@ -109,27 +162,34 @@ pub fn write_scene(scene: &SceneSpec) -> Result<String, ArmError> {
     for object in &scene.objects {
         match object {
             SceneObject::Floor { friction } => write_floor(&mut w, *friction, masks),
-            SceneObject::Target { plane_m } => write_target(&mut w, scene, *plane_m),
+            SceneObject::Target { plane_m } if whole => write_target(&mut w, scene, *plane_m),
             SceneObject::Block(block) => write_block(&mut w, scene, block, masks),
-            SceneObject::Obstacle(obstacle) => write_obstacle(&mut w, scene, obstacle, masks),
+            SceneObject::Obstacle(obstacle) if whole => {
+                write_obstacle(&mut w, scene, obstacle, masks)
+            }
+            SceneObject::Target { .. } | SceneObject::Obstacle(_) => {}
         }
     }
-    write_chain(
-        &mut w,
-        &scene.frame,
-        &scene.arm,
-        &disc,
-        scene.skin.as_ref(),
-        "",
-    );
+    if whole {
+        write_chain(
+            &mut w,
+            &scene.frame,
+            &scene.arm,
+            &disc,
+            scene.skin.as_ref(),
+            "",
+        );
+    }
     w.close();
     if pairs {
         if let Some(skin) = &scene.skin {
-            write_contact_pairs(&mut w, scene, skin);
+            write_contact_pairs(&mut w, scene, skin, whole);
         }
     }
 
-    write_actuation(&mut w, &[(&scene.arm, &disc, "")]);
+    if whole {
+        write_actuation(&mut w, &[(&scene.arm, &disc, "")]);
+    }
     Ok(w.finish())
 }
 
@@ -152,7 +212,8 @@ fn write_pair_default(w: &mut XmlWriter, skin: &ContactSkin) {
 /// to find the few real ones: 15 us of a 44 us physics step at pushing N=5,
 /// 60 us at N=20 (`bench-env --profile`), more than all other collision
 /// work. The pairs are tested by their bounding spheres first.
-fn write_contact_pairs(w: &mut XmlWriter, scene: &SceneSpec, skin: &ContactSkin) {
+/// Without the arm (`with_skin` false) only the block's pair on the floor.
+fn write_contact_pairs(w: &mut XmlWriter, scene: &SceneSpec, skin: &ContactSkin, with_skin: bool) {
     w.open("contact", &[]);
     let floor = scene.objects.iter().find_map(|o| match o {
         SceneObject::Floor { friction } => Some(*friction),
@@ -181,7 +242,7 @@ fn write_contact_pairs(w: &mut XmlWriter, scene: &SceneSpec, skin: &ContactSkin)
         SceneObject::Obstacle(_) => Some("obstacle"),
         _ => None,
     });
-    if let Some(touched) = touched {
+    if let Some(touched) = touched.filter(|_| with_skin) {
         for k in 0..skin.spheres {
             w.leaf(
                 "pair",

@@ -207,6 +207,9 @@ pub fn island_xmls(config: &Config, segments: usize) -> crate::error::Result<Opt
         TaskKind::InHandManipulation => {
             Some(hand::write_hand_islands(&hand_scene(config, segments)?)?)
         }
+        TaskKind::BlockPush => {
+            mjcf::write_block_island(&task_scene(config, segments)?)?.map(|xml| vec![xml])
+        }
         _ => None,
     })
 }
