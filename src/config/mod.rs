@@ -373,6 +373,22 @@ mod tests {
     }
 
     #[test]
+    fn a_contact_island_where_the_scene_has_none_is_refused_naming_the_field() {
+        for (task, yaml) in [
+            (TaskKind::PlanarReach, "physics:\n  resting_island: true\n"),
+            (TaskKind::BlockPush, "contact:\n  skin_spheres: 0\n"),
+        ] {
+            let e = Config::from_yaml_over_defaults(task, yaml, "t").unwrap_err();
+            assert!(
+                e.to_string().contains("physics.resting_island"),
+                "{task}: {e}"
+            );
+        }
+        let capsules = "contact:\n  skin_spheres: 0\nphysics:\n  resting_island: false\n";
+        Config::from_yaml_over_defaults(TaskKind::BlockPush, capsules, "t").unwrap();
+    }
+
+    #[test]
     fn partial_files_override_only_their_fields() {
         let c = Config::from_yaml_over_defaults(
             TaskKind::BlockPush,
