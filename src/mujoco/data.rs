@@ -183,9 +183,12 @@ impl Data {
     /// Advances the simulation by one time step.
     ///
     /// On a scene where [`Model::folded_euler`] holds this is the folded
-    /// Euler step: one mass-matrix factorization instead of two; on a scene
-    /// without constraints the same state as `mj_step` (tested to
-    /// round-off); afterwards `qacc` is Euler's implicit acceleration. With
+    /// Euler step: one mass-matrix factorization instead of two, and none
+    /// where no constraint row needs the scene's M (the articulated-body
+    /// solve, [`super::StepOptions::factorized_mass`]); on a scene without
+    /// constraints the same state as `mj_step` (tested to round-off);
+    /// afterwards `qacc` is Euler's implicit acceleration (`qM` is stale
+    /// after a step solved without it). With
     /// [`super::StepOptions::resting`] the constraint solver changes while
     /// only the resting contacts are active.
     pub fn step(&mut self) -> Result<(), MjError> {
