@@ -20,6 +20,9 @@ fn find_header() -> Option<PathBuf> {
 fn main() {
     println!("cargo:rerun-if-changed=src/mujoco/shim.c");
     println!("cargo:rerun-if-changed=src/mujoco/shim.h");
+    println!("cargo:rerun-if-changed=src/mujoco/articulated.c");
+    println!("cargo:rerun-if-changed=src/mujoco/articulated.h");
+    println!("cargo:rerun-if-changed=src/mujoco/islands.c");
     println!("cargo:rerun-if-env-changed=MUJOCO_INCLUDE_DIR");
     println!("cargo:rerun-if-env-changed=MUJOCO_LIB_DIR");
 
@@ -37,6 +40,8 @@ fn main() {
 
     cc::Build::new()
         .file("src/mujoco/shim.c")
+        .file("src/mujoco/articulated.c")
+        .file("src/mujoco/islands.c")
         .include(&include_dir)
         .flag_if_supported("-Wall")
         .opt_level(2)

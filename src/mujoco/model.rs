@@ -126,7 +126,7 @@ pub struct StepOptions {
     /// Build and factorize the mass matrix on every step, as mj_step does,
     /// instead of solving steps whose constraint rows need no whole-scene M
     /// (no contact; or only an island's) by the articulated-body recursion
-    /// (`shim.c`, `ccmj_articulated_solve`). The recursion is the same
+    /// (`articulated.c`, `ccmj_articulated_solve`). The recursion is the same
     /// solve to rounding in O(nv) where a serial chain's dense M costs
     /// O(nv^2) to build and O(nv^3) to factorize (at reaching N=20, 80
     /// hinges: two thirds of a step). Set, a folded step on a scene without
