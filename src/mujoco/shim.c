@@ -204,8 +204,9 @@ static void ccmj_position_front(const mjModel* m, mjData* d, int fold) {
   ccmj_collision(m, d);
 }
 
-// mj_fwdAcceleration; with `articulated`, its solve by the recursion above
-// (the fold's damping on the diagonal), for a step that factorized no M.
+// mj_fwdAcceleration; with `articulated`, its solve by the articulated-body
+// recursion (articulated.c; the fold's damping on the diagonal), for a step
+// that factorized no M.
 static void ccmj_fwd_acceleration(const mjModel* m, mjData* d, int articulated) {
   if (!articulated) {
     mj_fwdAcceleration(m, d);

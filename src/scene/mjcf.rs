@@ -117,10 +117,11 @@ fn write_scene_part(scene: &SceneSpec, whole: bool) -> Result<String, ArmError> 
     let pairs = scene.skin.is_some() && !scene.physics.disable_contacts;
     let masks = CollisionMasks::of(pairs);
     if !whole {
-        // Its contacts and their rows (pyramidal cones: 2 (condim - 1) per
-        // contact; elliptic: condim): a small state, where MuJoCo's default
-        // sizes one for any scene.
-        let rows = BOX_PLANE_CONTACTS * 4;
+        // Its contacts and their rows (the pair's condim 3: 2 (3 - 1) rows a
+        // contact under pyramidal cones, 3 under elliptic): a small state,
+        // where MuJoCo's default sizes one for any scene. The shim refuses
+        // an island without room for its pairs' rows.
+        let rows = BOX_PLANE_CONTACTS * 2 * (3 - 1);
         w.leaf(
             "size",
             &[
