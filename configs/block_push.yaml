@@ -69,7 +69,10 @@ ppo:
   actor_hidden: [64, 64]         # actor hidden widths (tanh)
   critic_hidden: [64, 64]        # critic hidden widths (tanh)
   init_log_std: 0.0              # initial log std of the Gaussian policy
-  noise_hold_steps: 1            # env steps each exploration draw is held (1: fresh every step)
+  noise_hold_steps: 10           # env steps each exploration draw is held (or until the episode ends): under
+                                 # the 0.8/s ramp fresh draws random-walk the applied torque by ~8 % of full
+                                 # torque in an episode, draws held 0.1 s by ~25 %; the push is found after
+                                 # 18-70k steps instead of 54-168k (issue 36, tuning seeds 1-11)
   norm_obs: true                 # running observation normalization (saved with the policy)
   norm_reward: true              # scale rewards by the running return std
   obs_clip: 10.0                 # clip normalized observations to +-this
@@ -77,9 +80,9 @@ ppo:
   adam_eps: 1.0e-5               # Adam epsilon
 
 train:
-  total_steps: 500000           # env steps to train (--steps): 375k at N=5, 125k at N=10 (issue 36:
-                                 # 0.3M and 0.5M held every tuning seed >= 95 % at N=10, 0.5M with 2.5 points
-                                 # to spare; EXPERIMENTS.md "The main job in a quarter of the steps")
+  total_steps: 300000           # env steps to train (--steps): 250k at N=5, 50k at N=10 (issue 36: with the
+                                 # held exploration draw every one of tuning seeds 1-11 held >= 97 % at N=10 and
+                                 # >= 91.5 % at N=20; EXPERIMENTS.md "The main job in 30 seconds")
   segments: 10                   # segments per actuator at one fidelity (--segments, or the curriculum off)
   env_threads: 2                 # rollout workers (--threads): each steps its chunk of the envs with its own
                                  # policy copy for the whole rollout; the update runs between rollouts (it
@@ -96,16 +99,18 @@ train:
                                  # evaluations scored at least this success fraction, 0 < x <= 1; null = off
   until_evals: 3                 # consecutive evaluations at until_success or above that end the run (--until-evals)
 
-# The fidelity curriculum: 75 % of the steps at N=5, the last 25 % at N=10 (EXPERIMENTS.md,
-# issue 21). Chosen on tuning seed 0 (with the contact skin a constant N=5 policy scores 92 % at
-# N=10, constant N=10's 83 %) and judged on fresh seeds 100-104 against constant N=10 (2M steps):
-# 90 % of constant's final success in 0.45x its wall time (IQM 0.34x), final 83 +- 9 % vs 84 +- 7 %. N=2 is no stage: policies from N >= 5 score 0-11 % there and an N=2 stage trapped
-# two of five runs before the skin (issue 13).
+# The fidelity curriculum: 5/6 of the steps at N=5, the last 1/6 at N=10 (issue 36; 75 / 25 %
+# from issue 21 on). N = 5 then 10 was chosen on tuning seed 0 (with the contact skin a constant
+# N=5 policy scores 92 % at N=10, constant N=10's 83 %) and judged on fresh seeds 100-104 against
+# constant N=10 (2M steps): 90 % of constant's final success in 0.45x its wall time (IQM 0.34x).
+# N=2 is no stage: policies from N >= 5 score 0-11 % there and an N=2 stage trapped two of five
+# runs before the skin (issue 13).
 curriculum:
   enabled: true                  # train through the stages (`train` without --segments)
   stages: [5, 10]                # segments per actuator of each stage, rising
   rule: fixed                    # fixed | adaptive | gap (transfer gap, needs eval_every_steps)
-  stage_fractions: [3, 1]        # fixed rule: share of the step budget per stage (75/25 %)
+  stage_fractions: [5, 1]        # fixed rule: share of the step budget per stage (5/6 at N=5, 1/6 at N=10:
+                                 # N=10 trains at half N=5's speed under a pushing policy)
   success_threshold: 0.6         # adaptive: smoothed training success that ends a stage
   window_updates: 5              # adaptive: updates averaged for success and plateau
   plateau_min_gain: 20.0         # adaptive: smoothed return gain (per window) below which a stage has plateaued

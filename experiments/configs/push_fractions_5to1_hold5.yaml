@@ -1,0 +1,5 @@
+# issue 36 tuning: 5/6 of the budget at N=5, 1/6 at N=10, each exploration draw held 5 env steps
+curriculum:
+  stage_fractions: [5, 1]
+ppo:
+  noise_hold_steps: 5
