@@ -99,14 +99,16 @@ train:
 # The fidelity curriculum (the thesis's schedule). `train --segments N` turns it off.
 curriculum:
   enabled: true                  # train through the stages when --segments is not given
-  # Reaching's old schedule (issue 13: 80 % of the budget at N=2 and N=5). Measured on tuning
-  # seeds 1-3 (EXPERIMENTS.md, issue 35): 44.5 / 43.5 / 48.0 % at N=15, at the task's ceiling (44-45 %
-  # of the targets can be reached at all under SoMoGym's ramp and noise, `reachable --task
-  # planar_reach_obstacle`); 80 / 10 / 10 % with 64 envs and ent_coef 0.005 (37.5 % on seed 2) and
-  # the same schedule in 1M steps (29.5 % on seed 1) did worse, so it stays.
-  stages: [2, 5, 15]             # segments per actuator of each stage, rising
+  # Two stages, N=2 then N=5, 40 / 60 % (issue 35). The top N by measurement: `fidelity
+  # --task planar_reach_obstacle --segments 20 --across-n` puts the cheapest N within the judge's
+  # bounds of N=20 at N=2 (N=5: 0.055 / 0.29 mm), and every policy scores at N=5 as at N=15
+  # (fresh seeds 4002, 4005, 200 episodes: 33.0 / 34.0 and 35.5 / 36.0 %). On fresh seeds
+  # 4000-4007: 33.0-50.5 % at N=5 (mean 40.8 %) in 97-135 s, against the old N = 2 / 5 / 15 at
+  # 40 / 40 / 20 %: 34.5-44.5 % at N=15 (mean 40.9 %) in 244-351 s (seeds 3000-3007), the N=15
+  # stage 64 % of the wall. The task's ceiling is 44-45 % (`reachable --task planar_reach_obstacle`).
+  stages: [2, 5]                 # segments per actuator of each stage, rising
   rule: fixed                    # fixed | adaptive | gap (transfer gap, needs eval_every_steps)
-  stage_fractions: [4, 4, 2]     # fixed rule: share of the step budget per stage (40/40/20 %)
+  stage_fractions: [2, 3]        # fixed rule: share of the step budget per stage (40/60 %)
   success_threshold: 0.6         # adaptive: smoothed training success that ends a stage
   window_updates: 5              # adaptive: updates averaged for success and plateau (16k steps)
   plateau_min_gain: 20.0         # adaptive: smoothed return gain (per window) below which a stage has plateaued
