@@ -103,9 +103,10 @@ curriculum:
   # --task planar_reach_obstacle --segments 20 --across-n` puts the cheapest N within the judge's
   # bounds of N=20 at N=2 (N=5: 0.055 / 0.29 mm), and every policy scores at N=5 as at N=15
   # (fresh seeds 4002, 4005, 200 episodes: 33.0 / 34.0 and 35.5 / 36.0 %). On fresh seeds
-  # 4000-4007: 33.0-50.5 % at N=5 (mean 40.8 %) in 97-135 s, against the old N = 2 / 5 / 15 at
-  # 40 / 40 / 20 %: 34.5-44.5 % at N=15 (mean 40.9 %) in 244-351 s (seeds 3000-3007), the N=15
-  # stage 64 % of the wall. The task's ceiling is 44-45 % (`reachable --task planar_reach_obstacle`).
+  # 4000-4007: 34.5-51.0 % at N=5 (mean 40.6 %) in 83-124 s, constant N=5 34.0-48.0 % (mean
+  # 41.0 %) in 88-125 s: no faster to 90 % of constant's final (IQM <= 1.07x), N=2 being only
+  # 1.3x cheaper than N=5 here. The old N = 2 / 5 / 15 at 40 / 40 / 20 %: 34.5-44.5 % at N=15
+  # (mean 40.9 %) in 244-351 s (seeds 3000-3007). The task's ceiling is 44-45 % (`reachable`).
   stages: [2, 5]                 # segments per actuator of each stage, rising
   rule: fixed                    # fixed | adaptive | gap (transfer gap, needs eval_every_steps)
   stage_fractions: [2, 3]        # fixed rule: share of the step budget per stage (40/60 %)
