@@ -67,7 +67,7 @@ static mjtNum ccmj_dot6(const mjtNum* restrict a, const mjtNum* restrict b) {
 // mj_factorM (with the fold's diagonal) to rounding; those two are O(n^2)
 // and O(n^3) on a serial chain of n dofs (its M is dense), this is O(n).
 void ccmj_articulated_solve(const mjModel* m, mjData* d, mjtNum h_damp, mjtNum* x,
-                                   const mjtNum* f) {
+                            const mjtNum* f) {
   const int nv = m->nv;
   const int pstack = d->pstack;
   mjtNum* A = mj_stackAlloc(d, 21 * nv);  // articulated inertia per dof (packed)
