@@ -33,8 +33,10 @@ physics:
   solver_tolerance: 1.0e-8       # constraint solver tolerance
   solver: newton                 # newton | pgs | cg (newton: MuJoCo's default, cheapest under contact)
   jacobian: auto                 # dense | sparse | auto (MuJoCo: dense below 60 dofs)
-  spring_midpoint: 0.3           # c: Euler's spring acts at (1-c) q_k + c q_k+1 (hinge damping
-                                 # + c dt stiffness; vanishes as dt -> 0); the auto table assumes 0.3
+  spring_midpoint: 0.2           # c: Euler's spring acts at (1-c) q_k + c q_k+1 (hinge damping
+                                 # + c dt stiffness; vanishes as dt -> 0); the auto table assumes 0.2
+                                 # here (the planar tasks' 0.3 left the fingers 0.53 mm off on seeds
+                                 # 100-102; 0.2: at most 0.44 on every seed set tried, EXPERIMENTS.md)
   resting_solver: null           # the solver of resting-only steps when resting_island is false
   resting_island: true           # each step's contacts solved over the cube and the fingers touching it
                                  # alone (the cube's 6 dofs while it only rests; the same problem to

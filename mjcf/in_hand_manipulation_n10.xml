@@ -12,7 +12,7 @@
   Hand: finger bases (box 0.032 0.032 0.01 m) at (0, -0.035), (0.035, 0), (0, 0.035), (-0.035, 0) m, yawed 0/90/180/270 degrees, tilted 15 degrees outward; palm cylinder radius 0.02 m, top at 0.0875 m
   Cube: edge 0.05 m, mass 0.01 kg, inertia 0.00125 kg m^2 about each axis (SoMoGym's 0.5 / 400, 300x a solid cube's), resting on the palm at z 0.1125 m
   Contact (pairs only, every geom's bit masks 0): each finger's skin of 16 x 2 spheres of radius 0.0085 m (two rows across the stadium, every 0.00625 m of arc; geoms f<i>_skin..) and its fingertip with the cube, friction 3.6 (PyBullet multiplies a pair's frictions: finger 3 x cube 1.2), solref 0.02 s, solimp 0.95 0.99; the cube on 8 spheres of radius 0.004 m at 2/3 of the palm's radius (a disc's torsional friction), friction 0.18 (cube 1.2 x palm 0.15), MuJoCo's default softness; elliptic cones (PyBullet's cone friction); no restitution (PyBullet multiplies the fingers' 0.7 by the cube's 0); fingers do not touch the palm or each other
-  Physics: dt 0.00333333333 s, integrator Euler, solver Newton, gravity 0 0 -9.81 m/s^2; hinge damping written as 0.017922863 / 0.08504589 N m s/rad: + 0.3 x dt x stiffness, the spring-midpoint correction of Euler's step
+  Physics: dt 0.00333333333 s, integrator Euler, solver Newton, gravity 0 0 -9.81 m/s^2; hinge damping written as 0.0177771487 / 0.08435446 N m s/rad: + 0.2 x dt x stiffness, the spring-midpoint correction of Euler's step
 -->
 <mujoco model="in_hand_manipulation_n10">
   <compiler angle="radian" inertiafromgeom="false"/>
@@ -21,31 +21,31 @@
   <default>
     <geom contype="0" conaffinity="0"/>
     <default class="f0_arm">
-      <joint type="hinge" axis="1 0 0" pos="0 0.00579555496 0.00155291427" stiffness="0.437143" damping="0.017922863" springref="0"/>
+      <joint type="hinge" axis="1 0 0" pos="0 0.00579555496 0.00155291427" stiffness="0.437143" damping="0.0177771487" springref="0"/>
       <geom type="capsule" size="0.0085" contype="0" conaffinity="0" rgba="0.85 0.55 0.2 1"/>
       <default class="f0_side">
-        <joint axis="0 -0.965925826 -0.258819045" pos="0 0 0" stiffness="2.07429" damping="0.08504589"/>
+        <joint axis="0 -0.965925826 -0.258819045" pos="0 0 0" stiffness="2.07429" damping="0.08435446"/>
       </default>
     </default>
     <default class="f1_arm">
-      <joint type="hinge" axis="6.123234e-17 1 0" pos="-0.00579555496 3.54875391e-19 0.00155291427" stiffness="0.437143" damping="0.017922863" springref="0"/>
+      <joint type="hinge" axis="6.123234e-17 1 0" pos="-0.00579555496 3.54875391e-19 0.00155291427" stiffness="0.437143" damping="0.0177771487" springref="0"/>
       <geom type="capsule" size="0.0085" contype="0" conaffinity="0" rgba="0.85 0.55 0.2 1"/>
       <default class="f1_side">
-        <joint axis="0.965925826 -5.91458986e-17 -0.258819045" pos="0 0 0" stiffness="2.07429" damping="0.08504589"/>
+        <joint axis="0.965925826 -5.91458986e-17 -0.258819045" pos="0 0 0" stiffness="2.07429" damping="0.08435446"/>
       </default>
     </default>
     <default class="f2_arm">
-      <joint type="hinge" axis="-1 1.2246468e-16 0" pos="-7.09750783e-19 -0.00579555496 0.00155291427" stiffness="0.437143" damping="0.017922863" springref="0"/>
+      <joint type="hinge" axis="-1 1.2246468e-16 0" pos="-7.09750783e-19 -0.00579555496 0.00155291427" stiffness="0.437143" damping="0.0177771487" springref="0"/>
       <geom type="capsule" size="0.0085" contype="0" conaffinity="0" rgba="0.85 0.55 0.2 1"/>
       <default class="f2_side">
-        <joint axis="1.18291797e-16 0.965925826 -0.258819045" pos="0 0 0" stiffness="2.07429" damping="0.08504589"/>
+        <joint axis="1.18291797e-16 0.965925826 -0.258819045" pos="0 0 0" stiffness="2.07429" damping="0.08435446"/>
       </default>
     </default>
     <default class="f3_arm">
-      <joint type="hinge" axis="-1.8369702e-16 -1 -6.16297582e-33" pos="0.00579555496 -1.06462617e-18 0.00155291427" stiffness="0.437143" damping="0.017922863" springref="0"/>
+      <joint type="hinge" axis="-1.8369702e-16 -1 -6.16297582e-33" pos="0.00579555496 -1.06462617e-18 0.00155291427" stiffness="0.437143" damping="0.0177771487" springref="0"/>
       <geom type="capsule" size="0.0085" contype="0" conaffinity="0" rgba="0.85 0.55 0.2 1"/>
       <default class="f3_side">
-        <joint axis="-0.965925826 1.77437696e-16 -0.258819045" pos="0 0 0" stiffness="2.07429" damping="0.08504589"/>
+        <joint axis="-0.965925826 1.77437696e-16 -0.258819045" pos="0 0 0" stiffness="2.07429" damping="0.08435446"/>
       </default>
     </default>
     <default class="skin">

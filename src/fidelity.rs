@@ -172,10 +172,14 @@ struct Episode {
 
 /// The reference's own outcomes under perturbed actions (the floor).
 struct Floor {
-    /// Share of the episodes whose outcome the perturbation changed.
+    /// Share of the episodes whose outcome some perturbation changed.
     share: f64,
-    /// Those episodes (`label: reference -> perturbed`).
+    /// Those episodes (`label: reference -> perturbed (k of n)`).
     differing: Vec<String>,
+    /// Per episode: whether some perturbation changed its outcome.
+    chaotic: Vec<bool>,
+    /// Perturbations per episode.
+    perturbations: usize,
 }
 
 /// The reference paths of one task and N, computed once and reused for
@@ -200,29 +204,51 @@ impl Reference {
     /// random episodes starting at seed `first_seed` (pushing: skipping
     /// seeds that touch the block) and, for pushing, the scripted pushes.
     pub fn new(config: &Config, segments: usize, first_seed: u64, seeds: usize) -> Result<Self> {
+        Self::with_floor(config, segments, first_seed, seeds, 1)
+    }
+
+    /// As [`Reference::new`], with `floor_perturbations` perturbed runs of
+    /// every classified episode for the floor (each its own draw): an
+    /// episode is chaotic when any of them turns it another way, and the
+    /// report names the candidate's differing episodes no perturbation
+    /// explains (`OutcomeReport::unexplained`).
+    pub fn with_floor(
+        config: &Config,
+        segments: usize,
+        first_seed: u64,
+        seeds: usize,
+        floor_perturbations: usize,
+    ) -> Result<Self> {
         let base = with_physics(config, REFERENCE_DT_S, Integrator::Euler);
         base.validate()?;
         let model = EnvModel::build(&reference_config(config), segments)?;
-        Self::stepped(config, &model, first_seed, seeds, true)
+        Self::stepped(
+            config,
+            &model,
+            first_seed,
+            seeds,
+            Some(floor_perturbations.max(1)),
+        )
     }
 
     /// The same paths stepped on `model` (the reference's physics, another
-    /// N's own for `across_n`, or an edited scene). With `outcomes`, around
-    /// the obstacle, classifies [`OUTCOME_SEEDS_PER_SEED`] times `seeds`
-    /// random episodes and the reference's floor; without, only `seeds`.
+    /// N's own for `across_n`, or an edited scene). With `outcomes` (the
+    /// floor's perturbations per episode), around the obstacle and on the
+    /// hand, classifies [`OUTCOME_SEEDS_PER_SEED`] times `seeds` random
+    /// episodes and the reference's floor; without, only `seeds`.
     fn stepped(
         config: &Config,
         model: &Arc<EnvModel>,
         first_seed: u64,
         seeds: usize,
-        outcomes: bool,
+        outcomes: Option<usize>,
     ) -> Result<Self> {
         let steps = config.env.episode_steps;
         // Tasks whose object the arm moves: random seeds that touch it are
         // skipped, the scripted episodes judge the contact by the object.
         let pushing = config.task == TaskKind::BlockPush;
         let scripted_object = pushing || config.task == TaskKind::InHandManipulation;
-        let classify = outcomes
+        let classify = outcomes.is_some()
             && matches!(
                 config.task,
                 TaskKind::PlanarReachObstacle | TaskKind::InHandManipulation
@@ -297,8 +323,8 @@ impl Reference {
                 });
             }
         }
-        if classify {
-            r.floor = Some(r.floor(model, first_seed)?);
+        if let (true, Some(perturbations)) = (classify, outcomes) {
+            r.floor = Some(r.floor(model, first_seed, perturbations)?);
         }
         if scripted_object {
             for push in scripted(config.task) {
@@ -324,22 +350,29 @@ impl Reference {
     /// [`contact_report::FLOOR_PERTURBATION`] (seeded per episode from
     /// `first_seed`): how often a change far below any step's error turns
     /// an episode another way.
-    fn floor(&self, model: &Arc<EnvModel>, first_seed: u64) -> Result<Floor> {
+    fn floor(&self, model: &Arc<EnvModel>, first_seed: u64, perturbations: usize) -> Result<Floor> {
         let mut perturbed = Vec::with_capacity(self.episodes.len());
         for (e, ep) in self.episodes.iter().enumerate() {
-            let actions =
-                contact_report::perturbed_actions(&ep.actions, first_seed ^ ((e as u64) << 20));
-            perturbed.push(
-                run_path(model, &actions, false)?
-                    .outcome
-                    .unwrap_or_default(),
-            );
+            let mut runs = Vec::with_capacity(perturbations);
+            for p in 0..perturbations as u64 {
+                // The first draw is the one-perturbation floor's.
+                let seed = first_seed ^ ((e as u64) << 20) ^ (p << 40);
+                let actions = contact_report::perturbed_actions(&ep.actions, seed);
+                runs.push(
+                    run_path(model, &actions, false)?
+                        .outcome
+                        .unwrap_or_default(),
+                );
+            }
+            perturbed.push(runs);
         }
         let (labels, reference) = self.labelled_outcomes();
-        let differing = outcome::differences(&labels, &reference, &perturbed);
+        let (chaotic, differing) = outcome::floor_changes(&labels, &reference, &perturbed);
         Ok(Floor {
-            share: differing.len() as f64 / labels.len().max(1) as f64,
+            share: chaotic.iter().filter(|&&c| c).count() as f64 / labels.len().max(1) as f64,
             differing,
+            chaotic,
+            perturbations,
         })
     }
 
@@ -361,7 +394,7 @@ impl Reference {
     /// [`Reference::judge_model`]), with the random episodes of `seeds`
     /// seeds from 0 and, around the obstacle, their outcomes and floor.
     pub fn of_model(config: &Config, model: &Arc<EnvModel>, seeds: usize) -> Result<Self> {
-        Self::stepped(config, model, 0, seeds, true)
+        Self::stepped(config, model, 0, seeds, Some(1))
     }
 
     /// Judges `config`'s scene (its solver options and correction) at step
@@ -407,6 +440,8 @@ impl Reference {
                 reference: outcome::counts(&reference),
                 differs_share: differing.len() as f64 / labels.len().max(1) as f64,
                 floor_share: floor.share,
+                floor_perturbations: floor.perturbations,
+                unexplained: outcome::unexplained(&labels, &reference, &candidate, &floor.chaotic),
                 differing,
                 floor_differing: floor.differing.clone(),
             }
@@ -499,8 +534,22 @@ pub fn measure(
     integrator: Integrator,
     seed: u64,
 ) -> Result<FidelityReport> {
+    measure_with_floor(config, segments, dt_s, integrator, seed, 1)
+}
+
+/// As [`measure`], the floor from `floor_perturbations` perturbations of
+/// every classified episode ([`Reference::with_floor`]).
+pub fn measure_with_floor(
+    config: &Config,
+    segments: usize,
+    dt_s: f64,
+    integrator: Integrator,
+    seed: u64,
+    floor_perturbations: usize,
+) -> Result<FidelityReport> {
     with_physics(config, dt_s, integrator).validate()?;
-    Reference::new(config, segments, seed, DEFAULT_SEEDS)?.judge(dt_s, integrator)
+    Reference::with_floor(config, segments, seed, DEFAULT_SEEDS, floor_perturbations)?
+        .judge(dt_s, integrator)
 }
 
 /// The physics the config resolves to at `segments`, judged.

@@ -17,7 +17,8 @@ pub struct ResolvedPhysics {
 
 /// The measured default physics per task and N (`fidelity --sweep`, the
 /// fastest faithful setting that also survived 1000 random episodes), for
-/// the default spring-midpoint correction 0.3.
+/// the task's default spring-midpoint correction (0.3 on the planar tasks,
+/// 0.2 on the hand).
 ///
 /// Table entries are N = 1, 2, 5, 10, 15, 20 (23 is the largest N MuJoCo
 /// 2.2 parses). Between entries the entry of the next larger N is used: the
@@ -39,6 +40,17 @@ pub fn default_physics(task: TaskKind, segments: usize) -> ResolvedPhysics {
     ResolvedPhysics {
         physics_dt_s: dt,
         integrator: Integrator::Euler,
+    }
+}
+
+/// The spring-midpoint corrections (`physics.spring_midpoint`) the task's
+/// table was measured for: the default first. The hand's 10/3 ms was
+/// certified at 0.3 (on seeds 0-2; its runs before issue 33's last stop
+/// carry it) and at 0.2, the default since (also on seeds 100-102).
+pub fn spring_midpoints_measured(task: TaskKind) -> &'static [f64] {
+    match task {
+        TaskKind::InHandManipulation => &[0.2, 0.3],
+        TaskKind::PlanarReach | TaskKind::BlockPush | TaskKind::PlanarReachObstacle => &[0.3],
     }
 }
 
@@ -130,20 +142,23 @@ const OBSTACLE_TABLE: [(usize, f64); 6] = [
     (20, PUSH_DT_S),
 ];
 /// In-hand manipulation: (N, step in s), Euler everywhere, the damping
-/// folded into the contact solve: 10/3 ms, three steps per action
-/// (SoMoGym steps PyBullet at 0.4 ms, 25 per action). The fingers are
-/// judged on the random episodes until the cube first moves (12-23 steps
-/// on seeds 0-2), the contact by the cube's centre and yaw under the two
-/// scripted grasps (closing; closing and twisting, which turns the cube
-/// ~75 degrees). Worst over them (fingers RMS / max mm, cube RMS / max mm,
-/// yaw RMS / max deg): N=1 0.054 / 0.321, 0.439 / 0.494, 0.308 / 0.715;
-/// N=2 0.066 / 0.371, 0.017 / 0.051, 0.142 / 0.248; N=5 0.068 / 0.382,
-/// 0.038 / 0.147, 0.127 / 0.210; N=10 0.069 / 0.384, 0.035 / 0.140,
-/// 0.107 / 0.209; N=20 0.069 / 0.384, 0.035 / 0.143, 0.109 / 0.214; seeds
-/// 20-22 at N=5 and 10: fingers max 0.281 / 0.280 mm. 5 ms fails (fingers
-/// max 0.565 mm at N=5). With CG while only the cube rests on the palm
-/// (`physics.resting_solver: cg`) the same figures to the printed digits. `fidelity --task in_hand_manipulation
-/// --segments N --dt S`.
+/// folded into the contact solve, the spring-midpoint correction 0.2:
+/// 10/3 ms, three steps per action (SoMoGym steps PyBullet at 0.4 ms, 25
+/// per action). The fingers are judged on the random episodes until the
+/// cube first moves (12-46 steps), the contact by the cube's centre and
+/// yaw under the two scripted grasps (closing; closing and twisting, which
+/// turns the cube ~75 degrees). Worst over them on seeds 0-2 (fingers RMS
+/// / max mm, cube RMS / max mm, yaw RMS / max deg): N=1 0.063 / 0.317,
+/// 0.405 / 0.475, 0.270 / 0.572; N=2 0.073 / 0.284, 0.017 / 0.043, 0.151 /
+/// 0.255; N=5 0.074 / 0.275, 0.036 / 0.140, 0.115 / 0.184; N=10 0.080 /
+/// 0.274, 0.038 / 0.149, 0.093 / 0.184; N=20 0.075 / 0.274, 0.038 / 0.148,
+/// 0.092 / 0.184. The fingers' max on other seed sets: 20-22 at most
+/// 0.268, 100-102 (42-46 free steps, the longest) 0.440, 200-202 to
+/// 400-402 at most 0.278 mm, at every N. The planar tasks' correction 0.3
+/// left seeds 100-102 at 0.53 mm (N=10); 0.15-0.25 at 5 ms leave them
+/// at 0.60-0.72 mm at N >= 2, so 5 ms fails at every correction tried (the error
+/// grows with an episode's free time). `fidelity --task
+/// in_hand_manipulation --segments N --dt S [--seed K]`.
 const IN_HAND_TABLE: [(usize, f64); 6] = [
     (1, PUSH_DT_S),
     (2, PUSH_DT_S),

@@ -102,6 +102,50 @@ fn the_obstacle_judge_sets_apart_episodes_gone_another_way() {
 }
 
 #[test]
+fn a_deeper_floor_names_the_fates_no_perturbation_explains() {
+    // The hand at N=2, its default step, the floor from three perturbed
+    // runs of every episode: the floor's changes say how many of the three
+    // turned the episode, and every fate the floor does not explain is one
+    // of the differing ones, with the same change.
+    let config = Config::default_for(TaskKind::InHandManipulation);
+    let dt = config.physics_for(2).physics_dt_s;
+    let r = fidelity::measure_with_floor(&config, 2, dt, Integrator::Euler, 0, 3).unwrap();
+    eprintln!("{}", serde_json::to_string(&r).unwrap());
+    let o = r.outcome.as_ref().expect("the hand's cube fates");
+    assert_eq!(o.floor_perturbations, 3);
+    assert_eq!(o.episodes, DEFAULT_SEEDS * 4);
+    for change in &o.floor_differing {
+        let count = change.rsplit('(').next().unwrap_or_default();
+        assert!(
+            ["1 of 3)", "2 of 3)", "3 of 3)"].contains(&count),
+            "{change}"
+        );
+    }
+    assert!(
+        (o.floor_share - o.floor_differing.len() as f64 / o.episodes as f64).abs() < 1e-12,
+        "{o:?}"
+    );
+    for u in &o.unexplained {
+        assert!(o.differing.contains(u), "{u} not among {:?}", o.differing);
+    }
+    // The one-perturbation floor's draw is the first of the three: an
+    // episode it turned is turned here too.
+    let single = fidelity::measure(&config, 2, dt, Integrator::Euler, 0).unwrap();
+    let single = single.outcome.unwrap();
+    assert_eq!(single.floor_perturbations, 1);
+    for change in &single.floor_differing {
+        let label = change.split(':').next().unwrap();
+        assert!(
+            o.floor_differing
+                .iter()
+                .any(|c| c.split(':').next() == Some(label)),
+            "{change} vs {:?}",
+            o.floor_differing
+        );
+    }
+}
+
+#[test]
 fn the_reference_judged_against_itself_has_no_error() {
     let config = Config::default_for(TaskKind::PlanarReach);
     let reference = Reference::new(&config, 2, 0, 1).unwrap();

@@ -35,6 +35,13 @@ pub struct FidelityArgs {
     /// Seed of the random action sequence.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Perturbed runs of each classified episode for the floor (around the
+    /// obstacle and on the hand): an episode is chaotic when any of them
+    /// turns it another way; the report names the differing episodes none
+    /// explains. Each costs a reference run of every episode (the hand at
+    /// N=10: ~15 s).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=64), conflicts_with_all = ["sweep", "across_n", "divergence", "contact"])]
+    pub floor_perturbations: u64,
     /// Judge every step dividing the action time with every integrator
     /// and benchmark the faithful ones (minutes at N=20).
     #[arg(long, conflicts_with_all = ["dt", "integrator"])]
@@ -92,6 +99,20 @@ pub fn run(args: &FidelityArgs, out: Out) -> Result<()> {
         args.integrator,
         args.seed,
     )?;
+    let mode = match mode {
+        FidelityMode::One {
+            dt_s,
+            integrator,
+            seed,
+            ..
+        } => FidelityMode::One {
+            dt_s,
+            integrator,
+            seed,
+            floor_perturbations: args.floor_perturbations as usize,
+        },
+        other => other,
+    };
     out(&run_fidelity(&config, segments, mode)?);
     Ok(())
 }
@@ -155,6 +176,8 @@ pub enum FidelityMode {
         integrator: Option<Integrator>,
         /// First random-action seed.
         seed: u64,
+        /// Perturbations per classified episode for the floor.
+        floor_perturbations: usize,
     },
     /// Every step dividing the action time with every integrator.
     Sweep,
@@ -192,6 +215,7 @@ impl FidelityMode {
                 dt_s,
                 integrator,
                 seed,
+                floor_perturbations: 1,
             }),
         }
     }
@@ -224,7 +248,7 @@ pub fn summary_line(r: &FidelityReport) -> String {
         .as_ref()
         .map(|o| {
             format!(
-                "; {} differ in {:.1} % of {} episodes (floor {:.1} %){}{}",
+                "; {} differ in {:.1} % of {} episodes (floor {:.1} %{}){}{}",
                 if r.outcome_gates {
                     "outcomes"
                 } else {
@@ -233,8 +257,23 @@ pub fn summary_line(r: &FidelityReport) -> String {
                 100.0 * o.differs_share,
                 o.episodes,
                 100.0 * o.floor_share,
+                if o.floor_perturbations > 1 {
+                    format!(" over {} perturbations each", o.floor_perturbations)
+                } else {
+                    String::new()
+                },
                 if o.differing.is_empty() {
                     String::new()
+                } else if o.floor_perturbations > 1 {
+                    format!(
+                        ", set apart: {}; not the floor's: {}",
+                        o.differing.join(", "),
+                        if o.unexplained.is_empty() {
+                            "none".to_string()
+                        } else {
+                            o.unexplained.join(", ")
+                        }
+                    )
                 } else {
                     format!(", set apart: {}", o.differing.join(", "))
                 },
@@ -303,13 +342,15 @@ pub fn run_fidelity(config: &Config, segments: usize, mode: FidelityMode) -> Res
             dt_s,
             integrator,
             seed,
+            floor_perturbations,
         } => {
-            let r = fidelity::measure(
+            let r = fidelity::measure_with_floor(
                 config,
                 segments,
                 dt_s.unwrap_or(physics.physics_dt_s),
                 integrator.unwrap_or(physics.integrator),
                 seed,
+                floor_perturbations,
             )?;
             Ok(format!("{}\n{}", summary_line(&r), json(&r)?))
         }

@@ -401,6 +401,28 @@ mod tests {
     }
 
     #[test]
+    fn the_hand_keeps_its_older_runs_spring_midpoint() {
+        // Every task's default correction is the first its table was measured for.
+        for task in TaskKind::ALL {
+            let c = Config::from_yaml_over_defaults(task, "", "t").unwrap();
+            let measured = crate::physics_table::spring_midpoints_measured(task);
+            assert_eq!(c.physics.spring_midpoint, measured[0], "{task}");
+        }
+        // A hand run trained before 0.2 became the default still loads with its 0.3.
+        let old = "physics:\n  spring_midpoint: 0.3\n";
+        Config::from_yaml_over_defaults(TaskKind::InHandManipulation, old, "t").unwrap();
+        let unmeasured = "physics:\n  spring_midpoint: 0.25\n";
+        let e = Config::from_yaml_over_defaults(TaskKind::InHandManipulation, unmeasured, "t")
+            .unwrap_err();
+        assert!(
+            e.to_string().contains("physics.spring_midpoint 0.2 or 0.3"),
+            "{e}"
+        );
+        let e = Config::from_yaml_over_defaults(TaskKind::BlockPush, unmeasured, "t").unwrap_err();
+        assert!(e.to_string().contains("differs (0.25)"), "{e}");
+    }
+
+    #[test]
     fn auto_step_refuses_a_scene_it_was_not_measured_for() {
         let fast = "env:\n  torque_rate_per_s: 20\n";
         let e = Config::from_yaml_over_defaults(TaskKind::PlanarReach, fast, "t").unwrap_err();

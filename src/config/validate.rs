@@ -36,10 +36,15 @@ impl Config {
     /// 5 ms). A slower ramp is covered: it only moves slower.
     fn check_auto_step_is_measured(&self) -> Result<(), ConfigError> {
         let defaults = embedded_unvalidated(self.task);
+        let midpoints = crate::physics_table::spring_midpoints_measured(self.task);
         let measured_for = format!(
             "the default arm, env.torque_rate_per_s <= {}, physics.spring_midpoint {} and the contact schemes of physics_table::contact_scheme_measured (the defaults: physics.fold_damping {}, contact.impedance up to {:?})",
             defaults.env.torque_rate_per_s,
-            defaults.physics.spring_midpoint,
+            midpoints
+                .iter()
+                .map(f64::to_string)
+                .collect::<Vec<_>>()
+                .join(" or "),
             defaults.physics.fold_damping,
             defaults.contact.impedance
         );
@@ -54,7 +59,7 @@ impl Config {
                 self.env.torque_rate_per_s.to_string(),
             ));
         }
-        if self.physics.spring_midpoint != defaults.physics.spring_midpoint {
+        if !midpoints.contains(&self.physics.spring_midpoint) {
             return Err(differs(
                 "physics.spring_midpoint",
                 self.physics.spring_midpoint.to_string(),

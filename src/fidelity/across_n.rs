@@ -76,7 +76,7 @@ pub fn across_n(
     // The top N's paths: random episodes (pushing: those that leave the
     // block alone) and the scripted pushes, as the step judge steps them.
     let top_model = EnvModel::build(&top_scene, top)?;
-    let reference = Reference::stepped(config, &top_model, 0, seeds.max(1), false)?;
+    let reference = Reference::stepped(config, &top_model, 0, seeds.max(1), None)?;
     let mut rows = Vec::with_capacity(candidates.len());
     for &n in candidates {
         let c = as_trained(config, n);

@@ -8,12 +8,17 @@
 //! action perturbation (the floor), as around the obstacle.
 //!
 //! Unlike the obstacle's outcomes, the fate does not enter the verdict:
-//! twelve episodes and one perturbation each cannot tell a step from chaos
-//! at the `off` cliff (a cube knocked to the palm's edge). Measured at N=10,
-//! seeds 0-11 (EXPERIMENTS.md, issue 33): 2 of 12 fates differ at 10/3 ms,
-//! 1 at 2.5 ms, 0 at 1 ms, each a `moved -> off`, against a floor of 0; on
-//! seeds 100-111 at 10/3 ms 1 against a floor of 1, and 1 against 1 at
-//! N = 2 and 20. Gating on it would set the table by one or two episodes.
+//! twelve episodes cannot tell a step from chaos at the `off` cliff (a
+//! cube knocked to the palm's edge). Measured at N=10, seeds 0-11
+//! (EXPERIMENTS.md, issue 33): 2 of 12 fates differ at 10/3 ms, 1 at
+//! 2.5 ms, 0 at 1 ms, each a `moved -> off`. With the floor from eight
+//! perturbations of every episode (`fidelity --floor-perturbations 8`) one
+//! of the two is chaos (seed 4: two of the eight drop the cube too) and one
+//! is the step's (seed 2: none does); on seeds 100-111 likewise one of two;
+//! at N = 2 and 20 none is the step's. So the default step drops the cube
+//! off the palm in about one robust episode of twelve at N=10: measured and
+//! reported, not gated, since gating would set the table (1 ms, three
+//! times the cost) by one episode in twelve.
 
 use crate::task::in_hand::{BOUNDARY_M, SUCCESS_YAW_DEG};
 use serde::Serialize;
