@@ -293,7 +293,10 @@ static void ccmj_forward_island(const mjModel* m, const ccmj_island* is, mjData*
   ccmj_position_front(im, id, fold);
   mj_makeConstraint(im, id);
   mj_projectConstraint(im, id);
-  mj_fwdVelocity(im, id);
+  // Of mj_fwdVelocity the solve reads only the rows' reference
+  // acceleration: its smooth force and acceleration are the full model's
+  // (below), so the island's passive and bias forces are never used.
+  mj_referenceConstraint(im, id);
   for (int i = 0; i < im->nv; i++) {
     id->qfrc_smooth[i] = d->qfrc_smooth[is->dof_map[i]];
     id->qacc_smooth[i] = d->qacc_smooth[is->dof_map[i]];
