@@ -148,6 +148,7 @@ void ccmj_island_set_free(ccmj_island_set* set) {
   for (int i = 0; i < set->count; i++) {
     free(set->islands[i].qpos_map);
     free(set->islands[i].dof_map);
+    free(set->islands[i].geom_of);
   }
   free(set->islands);
   free(set->geom_tree);
@@ -176,7 +177,8 @@ static int ccmj_island_set_fill(const mjModel* full, mjModel** islands, ccmj_isl
     out->m = is;
     out->qpos_map = (int*)calloc((size_t)is->nq + 1, sizeof(int));
     out->dof_map = (int*)calloc((size_t)is->nv + 1, sizeof(int));
-    if (!out->qpos_map || !out->dof_map) CCMJ_ISLAND_FAIL("out of memory");
+    out->geom_of = (int*)malloc(sizeof(int) * (size_t)mjMAX(1, full->ngeom));
+    if (!out->qpos_map || !out->dof_map || !out->geom_of) CCMJ_ISLAND_FAIL("out of memory");
     if (!ccmj_island_eligible(is) || is->nu > 0)
       CCMJ_ISLAND_FAIL("island %d has actuators or rows other than contacts", i);
     if (!ccmj_same_options(&full->opt, &is->opt))
@@ -192,6 +194,8 @@ static int ccmj_island_set_fill(const mjModel* full, mjModel** islands, ccmj_isl
     if (ccmj_island_bodies(full, is, tree_bit, out, err, errlen) ||
         ccmj_island_contacts(full, is, err, errlen))
       return 1;
+    for (int g = 0; g < full->ngeom; g++) out->geom_of[g] = -1;
+    for (int g = 0; g < is->ngeom; g++) out->geom_of[ccmj_full_id(full, is, mjOBJ_GEOM, g)] = g;
     // The solver's termination scales its cost by meaninertia * nv: the
     // island's is set so it stops where the whole scene's solve would.
     is->stat.meaninertia = full->stat.meaninertia * full->nv / mjMAX(1, is->nv);

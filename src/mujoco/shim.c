@@ -198,11 +198,6 @@ static void ccmj_collision(const mjModel* m, mjData* d) {
   mj_collision(m, d);
   CCMJ_TM_END(t, mjTIMER_POS_COLLISION);
 }
-static void ccmj_position_front(const mjModel* m, mjData* d, int fold) {
-  ccmj_kinematics(m, d);
-  ccmj_inertia(m, d, fold);
-  ccmj_collision(m, d);
-}
 
 // mj_fwdAcceleration; with `articulated`, its solve by the articulated-body
 // recursion (articulated.c; the fold's damping on the diagonal), for a step
@@ -254,10 +249,32 @@ static int ccmj_island_for(const ccmj_island_set* set, const mjData* d) {
   return set->choice[trees];
 }
 
+// The island's contacts are the scene's of this step, every one between
+// island geoms (the island was chosen so): its pairs are the scene's
+// between those geoms, on the same poses (ccmj_island_set_make checks the
+// geoms and pairs), so colliding again would find the same contacts. They
+// are copied with the island's geom ids. 0 (nothing copied) when one is
+// not the island's or they do not fit: the caller then collides.
+static int ccmj_island_copy_contacts(const mjModel* im, const ccmj_island* is,
+                                     const mjData* d, mjData* id) {
+  if (d->ncon > im->nconmax) return 0;
+  for (int i = 0; i < d->ncon; i++)
+    if (is->geom_of[d->contact[i].geom1] < 0 || is->geom_of[d->contact[i].geom2] < 0) return 0;
+  for (int i = 0; i < d->ncon; i++) {
+    id->contact[i] = d->contact[i];
+    id->contact[i].geom1 = is->geom_of[d->contact[i].geom1];
+    id->contact[i].geom2 = is->geom_of[d->contact[i].geom2];
+    id->contact[i].efc_address = -1;
+  }
+  id->ncon = d->ncon;
+  return 1;
+}
+
 // A step's contacts solved on an island alone: the full model's step up to
 // the smooth acceleration without any constraint row (every row would be
-// on the island's dofs), then the island's position stage and velocity
-// from the island trees' state and warm start, the full model's smooth
+// on the island's dofs), then the island's kinematics and mass matrix
+// from the island trees' state and warm start, the step's contacts (the
+// scene's, copied), its rows' reference acceleration, the full model's smooth
 // acceleration and force for its dofs, its constraint solve, and the
 // constrained acceleration written back. With M block diagonal over
 // kinematic trees and every row on the island's dofs, the full problem
@@ -290,7 +307,9 @@ static void ccmj_forward_island(const mjModel* m, const ccmj_island* is, mjData*
   for (int i = 0; i < im->nq; i++) id->qpos[i] = d->qpos[is->qpos_map[i]];
   for (int i = 0; i < im->nv; i++) id->qvel[i] = d->qvel[is->dof_map[i]];
   id->time = d->time;
-  ccmj_position_front(im, id, fold);
+  ccmj_kinematics(im, id);
+  ccmj_inertia(im, id, fold);
+  if (!ccmj_island_copy_contacts(im, is, d, id)) ccmj_collision(im, id);
   mj_makeConstraint(im, id);
   mj_projectConstraint(im, id);
   // Of mj_fwdVelocity the solve reads only the rows' reference

@@ -41,6 +41,7 @@ typedef struct {
   const mjModel* m;  // the island model (owned by the caller)
   int* qpos_map;     // m->nq entries: each island qpos's index in the scene
   int* dof_map;      // m->nv entries: each island dof's index in the scene
+  int* geom_of;      // per scene geom: its index in the island, or -1
   int trees;         // the scene's trees it holds (their bits)
 } ccmj_island;
 typedef struct {
