@@ -15,10 +15,10 @@
 //! perturbations of every episode (`fidelity --floor-perturbations 8`) one
 //! of the two is chaos (seed 4: two of the eight drop the cube too) and one
 //! is the step's (seed 2: none does); on seeds 100-111 likewise one of two;
-//! at N = 2 and 20 none is the step's. So the default step drops the cube
-//! off the palm in about one robust episode of twelve at N=10: measured and
-//! reported, not gated, since gating would set the table (1 ms, three
-//! times the cost) by one episode in twelve.
+//! at N = 2 and 20 none is the step's. Over 96 episodes at N=10 the step
+//! turns 10 fates, both ways (8 not the floor's), the floor 3; the fate
+//! shares agree (off 30 against 33). Per-episode fates held to a 1e-3 floor
+//! would need 1 ms (three times the cost): reported, not gated.
 
 use crate::task::in_hand::{BOUNDARY_M, SUCCESS_YAW_DEG};
 use serde::Serialize;
