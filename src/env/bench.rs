@@ -5,7 +5,7 @@
 use super::{ChunkWorker, EnvChunk, EnvModel, VecEnv};
 use crate::config::Config;
 use crate::error::Result;
-use crate::mujoco::{Data, TIMER_NAMES};
+use crate::mujoco::{Data, GeomId, TIMER_NAMES};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -120,8 +120,9 @@ pub struct PhysicsProfile {
     pub constraint_rows: f64,
     /// Solver iterations per physics step.
     pub solver_iterations: f64,
-    /// Share of physics steps with at least one arm contact row beyond
-    /// the resting ones (any contact, for scenes where nothing rests).
+    /// Share of physics steps with a contact on a geom the rest state does
+    /// not touch with (the arm or a finger on the block or cube; any
+    /// contact, for scenes where nothing rests).
     pub steps_with_contact: f64,
 }
 
@@ -150,8 +151,9 @@ struct StepCounters {
     rows: usize,
     iterations: usize,
     with_more_contacts: usize,
-    /// Contacts of the rest state (a block resting on the floor).
-    resting: usize,
+    /// The geoms in contact in the rest state (a block on the floor, the
+    /// cube on the palm's ring).
+    resting: Vec<GeomId>,
 }
 
 impl RawPhysics {
@@ -169,9 +171,11 @@ impl RawPhysics {
     }
 
     /// Counts contacts, constraint rows and solver iterations at every
-    /// physics step from now on (for a profile); `resting`: the contacts of
-    /// the rest state, which a step must exceed to count as touching.
-    fn count_steps(&mut self, resting: usize) {
+    /// physics step from now on (for a profile); `resting`: the geoms in
+    /// contact in the rest state: a step touches when a contact has another
+    /// (a count above the rest state's would miss a finger on a cube that
+    /// rests on fewer of the ring's spheres than at rest).
+    fn count_steps(&mut self, resting: Vec<GeomId>) {
         self.counters = Some(StepCounters {
             resting,
             ..StepCounters::default()
@@ -202,7 +206,11 @@ impl RawPhysics {
                 c.contacts += ncon;
                 c.rows += self.data.nefc();
                 c.iterations += self.data.solver_iterations();
-                c.with_more_contacts += usize::from(ncon > c.resting);
+                let touching = self
+                    .data
+                    .contact_geoms()
+                    .any(|g| g.iter().any(|x| !c.resting.contains(x)));
+                c.with_more_contacts += usize::from(touching);
             }
         }
         self.step_in_episode += 1;
@@ -296,7 +304,9 @@ fn profile_physics(model: &Arc<EnvModel>, actions: &[Vec<f32>]) -> Result<Physic
     let adim = model.ctrl_index.len();
     let mut raw = RawPhysics::new(model)?;
     raw.data.forward()?;
-    let resting = raw.data.ncon();
+    let mut resting: Vec<GeomId> = raw.data.contact_geoms().flatten().collect();
+    resting.sort_by_key(|g| g.0);
+    resting.dedup();
     raw.count_steps(resting);
     crate::mujoco::set_timers(true);
     raw.data.clear_timers();
@@ -429,4 +439,30 @@ pub fn bench_env(
         .into(),
         profile,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::task::TaskKind;
+
+    /// The hand at N=2 over `actions` held for an episode.
+    fn hand_profile(action: f32) -> PhysicsProfile {
+        let config = Config::default_for(TaskKind::InHandManipulation);
+        let model = EnvModel::build(&config, 2).unwrap();
+        let actions = vec![vec![action; model.ctrl_index.len()]; config.env.episode_steps];
+        profile_physics(&model, &actions).unwrap()
+    }
+
+    #[test]
+    fn a_finger_on_the_resting_cube_counts_as_touching() {
+        // At rest the cube sits on the palm's ring and nothing else touches.
+        let rest = hand_profile(0.0);
+        assert!(rest.contacts > 0.0, "{rest:?}");
+        assert_eq!(rest.steps_with_contact, 0.0, "{rest:?}");
+        // All four fingers closed on it: most of the episode touches,
+        // although the cube may rest on fewer ring spheres than at rest.
+        let grasp = hand_profile(-0.6);
+        assert!(grasp.steps_with_contact > 0.3, "{grasp:?}");
+    }
 }

@@ -400,6 +400,14 @@ impl Data {
         self.raw().ncon as usize
     }
 
+    /// The geom pairs of the active contacts, without their forces (what a
+    /// per-step count needs, at no solve's cost).
+    pub fn contact_geoms(&self) -> impl Iterator<Item = [GeomId; 2]> + '_ {
+        raw_slice(self.raw().contact, self.ncon())
+            .iter()
+            .map(|c| [GeomId(c.geom1 as usize), GeomId(c.geom2 as usize)])
+    }
+
     /// The active contacts of the last forward pass (`step` or `forward`),
     /// with their constraint forces (zero after a step solved on a contact
     /// island, whose rows live in the island's state: `forward` gives them).
