@@ -99,6 +99,30 @@ fn bad_arguments_exit_2_naming_the_argument_and_write_nothing() {
         ],
         &["/proc/no/such/dir"],
     );
+    // The floor's perturbations: a count in range, on a task with outcomes.
+    let fidelity = |task: &'static str, k: &'static str| {
+        [
+            "fidelity",
+            "--task",
+            task,
+            "--segments",
+            "2",
+            "--floor-perturbations",
+            k,
+        ]
+    };
+    assert_usage_error(
+        &fidelity("in_hand_manipulation", "0"),
+        &["--floor-perturbations", "1..=64"],
+    );
+    assert_usage_error(
+        &fidelity("block_push", "4"),
+        &[
+            "--floor-perturbations",
+            "planar_reach_obstacle",
+            "in_hand_manipulation",
+        ],
+    );
 }
 
 #[test]

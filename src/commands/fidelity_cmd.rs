@@ -90,6 +90,13 @@ pub fn run(args: &FidelityArgs, out: Out) -> Result<()> {
     let (Some(task), Some(segments)) = (args.task, args.segments) else {
         return Err(Error::Usage("--task and --segments are required".into()));
     };
+    let classified = [TaskKind::PlanarReachObstacle, TaskKind::InHandManipulation];
+    if args.floor_perturbations > 1 && !classified.contains(&task) {
+        return Err(Error::Usage(format!(
+            "--floor-perturbations applies to the tasks whose episodes have an outcome ({}), not {task}",
+            classified.map(TaskKind::name).join(", ")
+        )));
+    }
     let config = load_config(task, args.config.as_deref())?;
     let mode = FidelityMode::from_flags(
         args.sweep,
