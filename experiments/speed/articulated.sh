@@ -18,10 +18,7 @@ for r in $(seq 1 "${ROUNDS:-3}"); do
       [ $n = 10 ] && steps=20000
       [ $n = 20 ] && steps=8000
       [ $t = planar_reach ] && steps=$((steps * 4))
-      for which in new old; do
-        bin=$new; [ $which = old ] && bin=$old
-        "$here/quiet.sh" "$which r$r $t N=$n" -- "$bin" bench-env --task $t --segments $n --threads 1 --rounds 1 --steps $steps | grep -v '^{'
-      done
+      "$here/pair.sh" "$new" "$old" "r$r $t N=$n" --task $t --segments $n --threads 1 --rounds 1 --steps $steps
     done
   done
 done
