@@ -90,6 +90,7 @@ use crate::error::Result;
 use crate::mujoco::Integrator;
 use crate::mujoco::{Jacobian, Solver};
 use crate::task::TaskKind;
+use floor::Floor;
 use outcome::{Outcome, OutcomeReport};
 use paths::{errors_mm, random_actions, run_path, scripted};
 use std::sync::Arc;
@@ -168,18 +169,6 @@ struct Episode {
     actions: Vec<Vec<f32>>,
     backbone: Vec<[f64; 3]>,
     outcome: Option<Outcome>,
-}
-
-/// The reference's own outcomes under perturbed actions (the floor).
-struct Floor {
-    /// Share of the episodes whose outcome some perturbation changed.
-    share: f64,
-    /// Those episodes (`label: reference -> perturbed (k of n)`).
-    differing: Vec<String>,
-    /// Per episode: whether some perturbation changed its outcome.
-    chaotic: Vec<bool>,
-    /// Perturbations per episode.
-    perturbations: usize,
 }
 
 /// The reference paths of one task and N, computed once and reused for
@@ -346,34 +335,18 @@ impl Reference {
         Ok(r)
     }
 
-    /// The reference's own outcomes with every action perturbed by
-    /// [`contact_report::FLOOR_PERTURBATION`] (seeded per episode from
-    /// `first_seed`): how often a change far below any step's error turns
-    /// an episode another way.
+    /// The reference's own outcomes with every action perturbed
+    /// (`floor::Floor::measure`).
     fn floor(&self, model: &Arc<EnvModel>, first_seed: u64, perturbations: usize) -> Result<Floor> {
-        let mut perturbed = Vec::with_capacity(self.episodes.len());
-        for (e, ep) in self.episodes.iter().enumerate() {
-            let mut runs = Vec::with_capacity(perturbations);
-            for p in 0..perturbations as u64 {
-                // The first draw is the one-perturbation floor's.
-                let seed = first_seed ^ ((e as u64) << 20) ^ (p << 40);
-                let actions = contact_report::perturbed_actions(&ep.actions, seed);
-                runs.push(
-                    run_path(model, &actions, false)?
-                        .outcome
-                        .unwrap_or_default(),
-                );
-            }
-            perturbed.push(runs);
-        }
         let (labels, reference) = self.labelled_outcomes();
-        let (chaotic, differing) = outcome::floor_changes(&labels, &reference, &perturbed);
-        Ok(Floor {
-            share: chaotic.iter().filter(|&&c| c).count() as f64 / labels.len().max(1) as f64,
-            differing,
-            chaotic,
+        Floor::measure(
+            model,
+            &self.episodes,
+            &labels,
+            &reference,
+            first_seed,
             perturbations,
-        })
+        )
     }
 
     fn labelled_outcomes(&self) -> (Vec<String>, Vec<Outcome>) {
@@ -441,7 +414,7 @@ impl Reference {
                 differs_share: differing.len() as f64 / labels.len().max(1) as f64,
                 floor_share: floor.share,
                 floor_perturbations: floor.perturbations,
-                unexplained: outcome::unexplained(&labels, &reference, &candidate, &floor.chaotic),
+                unexplained: floor.unexplained(&labels, &reference, &candidate),
                 differing,
                 floor_differing: floor.differing.clone(),
             }
@@ -571,6 +544,7 @@ pub mod contact;
 mod contact_plot;
 mod contact_report;
 mod cube_fate;
+mod floor;
 pub mod outcome;
 mod paths;
 mod report;

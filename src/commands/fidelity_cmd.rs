@@ -105,21 +105,8 @@ pub fn run(args: &FidelityArgs, out: Out) -> Result<()> {
         args.dt,
         args.integrator,
         args.seed,
+        args.floor_perturbations as usize,
     )?;
-    let mode = match mode {
-        FidelityMode::One {
-            dt_s,
-            integrator,
-            seed,
-            ..
-        } => FidelityMode::One {
-            dt_s,
-            integrator,
-            seed,
-            floor_perturbations: args.floor_perturbations as usize,
-        },
-        other => other,
-    };
     out(&run_fidelity(&config, segments, mode)?);
     Ok(())
 }
@@ -202,7 +189,7 @@ pub enum FidelityMode {
 
 impl FidelityMode {
     /// The mode the flags ask for: `--sweep`, `--divergence EPISODES`, or
-    /// one setting (`--dt`, `--integrator`).
+    /// one setting (`--dt`, `--integrator`, `--floor-perturbations`).
     pub fn from_flags(
         sweep: bool,
         across_n: bool,
@@ -210,6 +197,7 @@ impl FidelityMode {
         dt_s: Option<f64>,
         integrator: Option<Integrator>,
         seed: u64,
+        floor_perturbations: usize,
     ) -> Result<FidelityMode> {
         match (sweep, across_n, divergence) {
             (true, true, _) | (true, _, Some(_)) | (_, true, Some(_)) => Err(Error::Usage(
@@ -222,7 +210,7 @@ impl FidelityMode {
                 dt_s,
                 integrator,
                 seed,
-                floor_perturbations: 1,
+                floor_perturbations,
             }),
         }
     }

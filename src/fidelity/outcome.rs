@@ -231,51 +231,6 @@ pub fn counts(outcomes: &[Outcome]) -> BTreeMap<String, usize> {
     m
 }
 
-/// The reference's outcomes under several perturbations of each episode:
-/// the episodes some perturbation turned another way (`chaotic`), and for
-/// each the first such change (`label: reference -> perturbed`).
-/// `perturbed[e]` holds episode `e`'s outcomes, one per perturbation.
-pub fn floor_changes(
-    labels: &[String],
-    reference: &[Outcome],
-    perturbed: &[Vec<Outcome>],
-) -> (Vec<bool>, Vec<String>) {
-    let mut chaotic = Vec::with_capacity(labels.len());
-    let mut changes = Vec::new();
-    for ((label, r), runs) in labels.iter().zip(reference).zip(perturbed) {
-        let first = runs.iter().find(|o| *o != r);
-        chaotic.push(first.is_some());
-        if let Some(o) = first {
-            let flips = runs.iter().filter(|o| *o != r).count();
-            changes.push(format!(
-                "{label}: {} -> {} ({flips} of {})",
-                r.label(),
-                o.label(),
-                runs.len()
-            ));
-        }
-    }
-    (chaotic, changes)
-}
-
-/// The episodes whose candidate outcome differs from the reference's
-/// although the reference kept its outcome under every perturbation
-/// (`chaotic[e]` false), as `label: reference -> candidate`.
-pub fn unexplained(
-    labels: &[String],
-    reference: &[Outcome],
-    candidate: &[Outcome],
-    chaotic: &[bool],
-) -> Vec<String> {
-    labels
-        .iter()
-        .zip(reference.iter().zip(candidate))
-        .zip(chaotic)
-        .filter(|((_, (a, b)), &c)| a != b && !c)
-        .map(|((l, (a, b)), _)| format!("{l}: {} -> {}", a.label(), b.label()))
-        .collect()
-}
-
 /// `label: reference -> other` for every episode whose two outcomes
 /// differ.
 pub fn differences(labels: &[String], reference: &[Outcome], other: &[Outcome]) -> Vec<String> {
@@ -359,41 +314,5 @@ mod tests {
             differences(&labels, &a, &b),
             vec!["seed 1: near-round-near -> free".to_string()]
         );
-    }
-
-    #[test]
-    fn the_floor_explains_only_episodes_its_perturbations_turned() {
-        let fate = Outcome::Cube;
-        let labels: Vec<String> = (0..3).map(|k| format!("seed {k}")).collect();
-        let reference = vec![
-            fate(CubeFate::Moved),
-            fate(CubeFate::Moved),
-            fate(CubeFate::Off),
-        ];
-        // Seed 1 falls off under two of four perturbations; 0 and 2 never change.
-        let perturbed = vec![
-            vec![fate(CubeFate::Moved); 4],
-            vec![
-                fate(CubeFate::Moved),
-                fate(CubeFate::Off),
-                fate(CubeFate::Moved),
-                fate(CubeFate::Off),
-            ],
-            vec![fate(CubeFate::Off); 4],
-        ];
-        let (chaotic, changes) = floor_changes(&labels, &reference, &perturbed);
-        assert_eq!(chaotic, vec![false, true, false]);
-        assert_eq!(changes, vec!["seed 1: moved -> off (2 of 4)".to_string()]);
-        // A candidate that loses the cube on seeds 0 and 1: only seed 0's is the step's.
-        let candidate = vec![
-            fate(CubeFate::Off),
-            fate(CubeFate::Off),
-            fate(CubeFate::Off),
-        ];
-        assert_eq!(
-            unexplained(&labels, &reference, &candidate, &chaotic),
-            vec!["seed 0: moved -> off".to_string()]
-        );
-        assert!(unexplained(&labels, &reference, &reference, &chaotic).is_empty());
     }
 }
