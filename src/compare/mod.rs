@@ -49,6 +49,9 @@ pub struct ArmResult {
     pub final_success_top_n: f64,
     /// Mean return at the top N.
     pub final_return_top_n: f64,
+    /// Episodes the final top-N figures were measured on (their binomial
+    /// standard error is what a worst seed's shortfall is read against).
+    pub final_episodes: usize,
     /// Success at each N of [`CROSS_SEGMENTS`].
     pub cross_success: Vec<f64>,
     /// Success at twice the top N (at most 20) over the top N's episodes:
@@ -243,6 +246,7 @@ pub fn compare_from(dir: &Path) -> Result<CompareReport> {
             steps_to_level: Vec::new(),
             final_success_top_n: done.eval.success_top_n,
             final_return_top_n: done.eval.return_top_n,
+            final_episodes: done.eval.episodes,
             cross_success: done.eval.cross_success.iter().map(|c| c.1).collect(),
             twice_top_n: done.eval.twice_top_n,
             run: root,
@@ -322,6 +326,7 @@ mod tests {
             steps_to_level: vec![None],
             final_success_top_n: 0.7,
             final_return_top_n: 0.0,
+            final_episodes: 100,
             cross_success: Vec::new(),
             twice_top_n: None,
             run: PathBuf::new(),

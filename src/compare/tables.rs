@@ -240,7 +240,11 @@ fn every_seed_table(groups: &[String], results: &[ArmResult], top_n: usize) -> S
          lower quartile: the 25th percentile over seeds (linear interpolation); at N={twice}: the \
          final policy at twice the top N (at most 20), on as many episodes as at the top N. \
          Shortfall: the largest (constant - arm) final success at the top N over the seeds both \
-         arms ran (positive: the arm is below constant on that seed).\n\n\
+         arms ran (positive: the arm is below constant on that seed). ± after a worst run: the \
+         binomial standard error of its figure over its episodes, sqrt(p (1 - p) / episodes); each \
+         seed is evaluated on its own episodes, so the draw of targets alone spreads the seeds by \
+         about that much (`experiments/reliability/precise_eval.sh` re-evaluates every run on one \
+         shared, larger set).\n\n\
          | arm | runs | worst at N={top_n} (seed) | lower quartile at N={top_n} | worst at N={twice} (seed) \
          | lower quartile at N={twice} | largest shortfall vs constant, points (seed) |\n\
          |---|---|---|---|---|---|---|\n"
@@ -249,19 +253,28 @@ fn every_seed_table(groups: &[String], results: &[ArmResult], top_n: usize) -> S
         .iter()
         .filter(|r| r.arm_name == "constant")
         .collect();
-    let worst = |rs: &[(u64, f64)]| -> String {
+    let worst = |rs: &[(u64, f64, usize)]| -> String {
         rs.iter()
             .min_by(|a, b| a.1.total_cmp(&b.1))
-            .map_or("-".into(), |(seed, s)| format!("{} ({seed})", pct(*s)))
+            .map_or("-".into(), |(seed, s, episodes)| {
+                format!(
+                    "{} ± {:.1} ({seed})",
+                    pct(*s),
+                    100.0 * binomial_standard_error(*s, *episodes)
+                )
+            })
     };
     for arm in groups {
         let rs: Vec<&ArmResult> = results.iter().filter(|r| &r.arm == arm).collect();
-        let top: Vec<(u64, f64)> = rs.iter().map(|r| (r.seed, r.final_success_top_n)).collect();
-        let far: Vec<(u64, f64)> = rs
+        let top: Vec<(u64, f64, usize)> = rs
             .iter()
-            .filter_map(|r| r.twice_top_n.map(|(_, s)| (r.seed, s)))
+            .map(|r| (r.seed, r.final_success_top_n, r.final_episodes))
             .collect();
-        let q = |v: &[(u64, f64)]| {
+        let far: Vec<(u64, f64, usize)> = rs
+            .iter()
+            .filter_map(|r| r.twice_top_n.map(|(_, s)| (r.seed, s, r.final_episodes)))
+            .collect();
+        let q = |v: &[(u64, f64, usize)]| {
             pct(quantile_of(
                 &v.iter().map(|x| x.1).collect::<Vec<_>>(),
                 0.25,
@@ -292,6 +305,15 @@ fn every_seed_table(groups: &[String], results: &[ArmResult], top_n: usize) -> S
     md
 }
 
+/// The binomial standard error of a success share `p` measured on
+/// `episodes` episodes (0 when there are none).
+fn binomial_standard_error(p: f64, episodes: usize) -> f64 {
+    if episodes == 0 {
+        return 0.0;
+    }
+    (p * (1.0 - p) / episodes as f64).sqrt()
+}
+
 /// `compare.csv`: a header and one row per run (empty where a level was
 /// never reached).
 fn compare_csv(results: &[ArmResult]) -> Result<Vec<u8>> {
@@ -306,6 +328,7 @@ fn compare_csv(results: &[ArmResult]) -> Result<Vec<u8>> {
     header.extend(CROSS_SEGMENTS.iter().map(|n| format!("success_n{n}")));
     header.push("twice_top_n".into());
     header.push("success_twice_top_n".into());
+    header.push("final_episodes".into());
     let mut w = csv::WriterBuilder::new()
         .terminator(csv::Terminator::Any(b'\n'))
         .from_writer(Vec::new());
@@ -328,8 +351,45 @@ fn compare_csv(results: &[ArmResult]) -> Result<Vec<u8>> {
             Some((n, s)) => row.extend([n.to_string(), format!("{s:.3}")]),
             None => row.extend([String::new(), String::new()]),
         }
+        row.push(r.final_episodes.to_string());
         w.write_record(&row).map_err(bad)?;
     }
     w.into_inner()
         .map_err(|e| Error::Internal(format!("writing compare.csv: {e}")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::PathBuf;
+
+    fn run(arm: &str, seed: u64, success: f64, episodes: usize) -> ArmResult {
+        ArmResult {
+            arm: arm.into(),
+            arm_name: arm.into(),
+            seed,
+            wall_s: 1.0,
+            wall_to_level_s: Vec::new(),
+            steps_to_level: Vec::new(),
+            final_success_top_n: success,
+            final_return_top_n: 0.0,
+            final_episodes: episodes,
+            cross_success: Vec::new(),
+            twice_top_n: Some((10, success)),
+            run: PathBuf::new(),
+        }
+    }
+
+    #[test]
+    fn the_worst_seed_carries_its_standard_error() {
+        // 40 % over 200 episodes: sqrt(0.4 * 0.6 / 200) = 3.46 points.
+        let results = [
+            run("curriculum", 7, 0.4, 200),
+            run("curriculum", 8, 0.6, 200),
+        ];
+        let md = every_seed_table(&["curriculum".to_string()], &results, 5);
+        assert!(md.contains("| curriculum | 2 | 40% ± 3.5 (7) |"), "{md}");
+        assert!((binomial_standard_error(0.4, 2000) - 0.01095).abs() < 1e-5);
+        assert_eq!(binomial_standard_error(0.4, 0), 0.0);
+    }
 }
