@@ -6,7 +6,9 @@ REACHABLE.csv is `reachable --csv` (lateral_cm, along_cm, constant_success, best
 second is `diagnose --out PREFIX`'s PREFIX-episodes.csv. Prints success by band of the target
 (along 5-6 / 6-7 / 7-8 cm, lateral nearer or farther than 3.375 cm) for the ceiling and every
 run, then each run's success on the targets the ceiling reaches (its nearest ceiling target's
-best share >= 0.5) and on those it does not.
+best share >= 0.5) and on those it does not, and the ceiling carried over to the runs' own
+episodes: the mean over them of the nearest ceiling target's share (the yardstick a run's success is
+read against on the same targets, free of the draw of targets).
 """
 import csv
 import sys
@@ -49,17 +51,20 @@ def main():
     print()
     for r in runs:
         counts = defaultdict(int)
+        carried = []
         for e in eps:
             if e["run"] != r:
                 continue
             y, z = float(e["start_lateral_cm"]), float(e["start_along_cm"])
             near = min(reach, key=lambda t: (t[0] - y) ** 2 + (t[1] - z) ** 2)
             counts[(near[2] >= 0.5, int(e["success"]))] += 1
+            carried.append(near[2])
         ok, no = counts[(True, 1)], counts[(True, 0)]
         bad_ok, bad_no = counts[(False, 1)], counts[(False, 0)]
         print(
             f"{r}: {ok}/{ok + no} of the targets the ceiling reaches succeed, "
-            f"{bad_ok}/{bad_ok + bad_no} of those it does not"
+            f"{bad_ok}/{bad_ok + bad_no} of those it does not; success {100 * (ok + bad_ok) / len(carried):.1f} % "
+            f"against the ceiling's {100 * sum(carried) / len(carried):.1f} % on the same targets"
         )
 
 
