@@ -77,7 +77,12 @@ pub(super) fn write_tables(
     for r in results {
         md.push_str(&format!("| {} | {} | {:.0} |", r.arm, r.seed, r.wall_s));
         for w in &r.wall_to_level_s {
-            md.push_str(&format!(" {} |", fmt_opt(*w)));
+            let cell = if reference.is_some() {
+                fmt_opt(*w)
+            } else {
+                "-".into()
+            };
+            md.push_str(&format!(" {cell} |"));
         }
         md.push_str(&format!(" {} |\n", pct(r.final_success_top_n)));
     }
@@ -104,6 +109,7 @@ pub(super) fn write_tables(
             let arm_wall = censored_wall(&rs, k);
             let constant_wall = censored_wall(&constant_runs, k);
             let wall = match arm_wall {
+                _ if reference.is_none() => "-".into(),
                 Censored::Exact(m, h) => pm(m, h, 1.0, ""),
                 Censored::AtLeast(m, reached, n) => format!("≥ {m:.0} ({reached} of {n} reached)"),
                 Censored::Empty => "-".into(),
@@ -391,5 +397,42 @@ mod tests {
         assert!(md.contains("| curriculum | 2 | 40% ± 3.5 (7) |"), "{md}");
         assert!((binomial_standard_error(0.4, 2000) - 0.01095).abs() < 1e-5);
         assert_eq!(binomial_standard_error(0.4, 0), 0.0);
+    }
+
+    #[test]
+    fn without_a_constant_arm_no_level_reads_as_not_reached() -> Result<()> {
+        let dir = tempfile::tempdir().map_err(|e| Error::Internal(e.to_string()))?;
+        let mut results = [
+            run("curriculum", 1, 0.4, 200),
+            run("curriculum", 2, 0.5, 200),
+        ];
+        for r in &mut results {
+            r.wall_to_level_s = vec![None; LEVELS.len()];
+            r.steps_to_level = vec![None; LEVELS.len()];
+            r.cross_success = vec![r.final_success_top_n; CROSS_SEGMENTS.len()];
+        }
+        let base = Config::default_for(crate::task::TaskKind::PlanarReachObstacle);
+        write_tables(
+            &base,
+            5,
+            &["curriculum".to_string()],
+            &results,
+            &[],
+            None,
+            "",
+            dir.path(),
+        )?;
+        let md = std::fs::read_to_string(dir.path().join("compare.md"))
+            .map_err(|e| Error::Internal(e.to_string()))?;
+        assert!(md.contains("the levels are undefined"), "{md}");
+        assert!(
+            !md.contains("not reached") && !md.contains("of 2 reached"),
+            "{md}"
+        );
+        assert!(
+            md.contains("| curriculum | 1 | 1 | - | - | - | 40% |"),
+            "{md}"
+        );
+        Ok(())
     }
 }
