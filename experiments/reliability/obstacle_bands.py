@@ -8,7 +8,8 @@ second is `diagnose --out PREFIX`'s PREFIX-episodes.csv. Prints success by band 
 run, then each run's success on the targets the ceiling reaches (its nearest ceiling target's
 best share >= 0.5) and on those it does not, and the ceiling carried over to the runs' own
 episodes: the mean over them of the nearest ceiling target's share (the yardstick a run's success is
-read against on the same targets, free of the draw of targets).
+read against on the same targets, free of the draw of targets), and how far each run's tip ends
+from the reachable targets it misses.
 """
 import csv
 import sys
@@ -49,9 +50,11 @@ def main():
                 row.append(f"{100 * sum(xs) / max(1, len(xs)):.0f} % ({len(xs)})")
             print(f"| {bd} | {sd} | " + " | ".join(row) + " |")
     print()
+    misses = {}
     for r in runs:
         counts = defaultdict(int)
         carried = []
+        missed = []
         for e in eps:
             if e["run"] != r:
                 continue
@@ -59,6 +62,9 @@ def main():
             near = min(reach, key=lambda t: (t[0] - y) ** 2 + (t[1] - z) ** 2)
             counts[(near[2] >= 0.5, int(e["success"]))] += 1
             carried.append(near[2])
+            if near[2] >= 0.5 and not int(e["success"]):
+                missed.append(float(e["final_distance_cm"]))
+        misses[r] = sorted(missed)
         ok, no = counts[(True, 1)], counts[(True, 0)]
         bad_ok, bad_no = counts[(False, 1)], counts[(False, 0)]
         print(
@@ -66,6 +72,17 @@ def main():
             f"{bad_ok}/{bad_ok + bad_no} of those it does not; success {100 * (ok + bad_ok) / len(carried):.1f} % "
             f"against the ceiling's {100 * sum(carried) / len(carried):.1f} % on the same targets"
         )
+
+    edges = [1.1, 1.25, 1.5, 2.0, float("inf")]
+    print()
+    print("| run | reachable targets missed | final distance, median (cm) | <= 1.1 cm | 1.1-1.25 | 1.25-1.5 | 1.5-2 | > 2 |")
+    print("|---" * 8 + "|")
+    for r in runs:
+        d = misses[r]
+        lo = [0.0] + edges[:-1]
+        cells = [str(sum(1 for x in d if a < x <= b)) for a, b in zip(lo, edges)]
+        median = f"{d[len(d) // 2]:.2f}" if d else "-"
+        print(f"| {r.rstrip('/').split('/')[-1]} | {len(d)} | {median} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":
