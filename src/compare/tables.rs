@@ -8,6 +8,7 @@ use super::{censored_wall, fmt_opt, ratio_text, ArmResult, Censored};
 use crate::config::Config;
 use crate::error::{Error, Result};
 use crate::fsutil;
+use crate::run::binomial_standard_error;
 use crate::sweep::CROSS_SEGMENTS;
 use std::path::Path;
 
@@ -309,15 +310,6 @@ fn every_seed_table(groups: &[String], results: &[ArmResult], top_n: usize) -> S
         ));
     }
     md
-}
-
-/// The binomial standard error of a success share `p` measured on
-/// `episodes` episodes (0 when there are none).
-fn binomial_standard_error(p: f64, episodes: usize) -> f64 {
-    if episodes == 0 {
-        return 0.0;
-    }
-    (p * (1.0 - p) / episodes as f64).sqrt()
 }
 
 /// `compare.csv`: a header and one row per run (empty where a level was

@@ -25,7 +25,7 @@ pub const BEST_CHECKPOINT: &str = "best.safetensors";
 pub use metrics::{read_metrics, truncate_metrics, MetricsRow, MetricsWriter};
 pub(crate) use plot::{axis_label, draw_legend, palette, trailing_mean, write_png, TAB10};
 pub use plot::{draw_training, PLOT_SIZE_PX};
-pub use resume::{load_newest_readable, BestPolicy, ResumeState};
+pub use resume::{binomial_standard_error, load_newest_readable, BestPolicy, ResumeState};
 pub use stop::{clear_stopped, read_stopped, success_streak, write_stopped, Stopped, STOPPED_FILE};
 
 use crate::error::{Error, Result};

@@ -33,6 +33,16 @@ pub struct BestPolicy {
     pub max_success: f64,
 }
 
+/// The binomial standard error of a success share `p` measured on
+/// `episodes` episodes (0 when there are none): how far one evaluation's
+/// figure is known.
+pub fn binomial_standard_error(p: f64, episodes: usize) -> f64 {
+    if episodes == 0 {
+        return 0.0;
+    }
+    (p * (1.0 - p) / episodes as f64).sqrt()
+}
+
 impl BestPolicy {
     /// The choice after the policy of `step` scored `success` over
     /// `episodes` top-N episodes, given the choice `best` so far (None
@@ -54,7 +64,7 @@ impl BestPolicy {
     ) -> (BestPolicy, bool) {
         let max_success = best.map_or(success, |b| b.max_success.max(success));
         let n = episodes.max(1) as f64;
-        let se = (max_success * (1.0 - max_success) / n).sqrt().max(0.5 / n);
+        let se = binomial_standard_error(max_success, episodes).max(0.5 / n);
         match best {
             Some(b) if success < max_success - se => (BestPolicy { max_success, ..b }, false),
             _ => (
